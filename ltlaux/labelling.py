@@ -17,12 +17,13 @@ frozenset({'goal'})
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
 from ltlaux.errors import ConfigError
 
-__all__ = ["Labeller", "info_labeller", "resolve_labeller", "as_letter"]
+__all__ = ["Labeller", "as_letter", "frozen_lake_8x8_labeller", "frozen_lake_labeller", "grid_labeller", "info_labeller",
+           "resolve_labeller"]
 
 
 @runtime_checkable
@@ -76,3 +77,44 @@ def resolve_labeller(labeller: Labeller | None) -> Labeller:
             f"got {type(labeller).__name__}"
         )
     return labeller
+
+
+def grid_labeller(desc: Sequence[str], names: Mapping[str, str]) -> Labeller:
+    """A labeller for a grid env whose observation is the cell index ``row * width + column``.
+
+    ``desc`` is the grid as rows of characters, ``names`` maps a character to its
+    proposition (others are unlabelled), as for Gymnasium's toy-text grids.
+
+    >>> label = grid_labeller(["SF", "HG"], {"H": "hole", "G": "goal"})
+    >>> [sorted(label(i, {})) for i in range(4)]
+    [[], [], ['hole'], ['goal']]
+    """
+    letters = tuple(frozenset({names[c]}) if c in names else frozenset() for row in desc for c in row)
+
+    def label(obs: Any, info: Mapping[str, Any], /) -> frozenset[str]:
+        return letters[int(obs)]
+
+    return label
+
+
+#: FrozenLake-v1's built-in maps (Gymnasium's ``MAPS``), as rows.
+_FROZEN_LAKE_MAPS = {
+    "4x4": ("SFFF", "FHFH", "FFFH", "HFFG"),
+    "8x8": ("SFFFFFFF", "FFFFFFFF", "FFFHFFFF", "FFFFFHFF", "FFFHFFFF", "FHHFFFHF", "FHFFHFHF", "FFFHFFFG"),
+}
+
+frozen_lake_labeller = grid_labeller(_FROZEN_LAKE_MAPS["4x4"], {"H": "hole", "G": "goal"})
+frozen_lake_labeller.__doc__ = """FrozenLake-v1's default 4x4 map: ``hole`` on H, ``goal`` on G (``--labeller ltlaux.labelling:frozen_lake_labeller``).
+
+>>> sorted(frozen_lake_labeller(5, {})), sorted(frozen_lake_labeller(15, {})), frozen_lake_labeller(0, {})
+(['hole'], ['goal'], frozenset())
+"""
+frozen_lake_labeller.__name__ = frozen_lake_labeller.__qualname__ = "frozen_lake_labeller"
+
+frozen_lake_8x8_labeller = grid_labeller(_FROZEN_LAKE_MAPS["8x8"], {"H": "hole", "G": "goal"})
+frozen_lake_8x8_labeller.__doc__ = """FrozenLake-v1's 8x8 map (``map_name="8x8"``): ``hole`` on H, ``goal`` on G.
+
+>>> sorted(frozen_lake_8x8_labeller(19, {})), sorted(frozen_lake_8x8_labeller(63, {}))
+(['hole'], ['goal'])
+"""
+frozen_lake_8x8_labeller.__name__ = frozen_lake_8x8_labeller.__qualname__ = "frozen_lake_8x8_labeller"

@@ -13,7 +13,7 @@ from typing import Any
 
 from ltlaux.commands._io import check_map_objects, check_output_dir, int_at_least, print_json, quiet_libraries
 
-__all__ = ["add_paper_arguments", "check_arguments", "config_from_args", "grid_from_args", "parse_values", "register",
+__all__ = ["add_env_arguments", "add_paper_arguments", "check_arguments", "config_from_args", "grid_from_args", "parse_values", "register",
            "run_and_report"]
 
 
@@ -61,6 +61,25 @@ def add_paper_arguments(p: argparse.ArgumentParser, *, out_default: str, fast: b
     p.add_argument("--json", action="store_true", help="print the results as JSON")
 
 
+def add_env_arguments(p: argparse.ArgumentParser) -> None:
+    """``--env ENV_ID``, ``--env-arg KEY=VALUE`` and ``--labeller MODULE:FUNCTION`` (``experiment paper``).
+
+    >>> p = argparse.ArgumentParser()
+    >>> add_env_arguments(p)
+    >>> a = p.parse_args(["--env", "FrozenLake-v1", "--env-arg", "is_slippery=false"])
+    >>> a.env_id, a.env_arg, a.labeller
+    ('FrozenLake-v1', ['is_slippery=false'], None)
+    """
+    p.add_argument("--env", dest="env_id", default=None, metavar="ENV_ID",
+                   help="any registered Gymnasium environment instead of a house (gymnasium.make(ENV_ID); with "
+                        "--task; default context experience; docs/learning.md)")
+    p.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
+                   help="a keyword for gymnasium.make with --env, e.g. is_slippery=false (parsed; repeatable)")
+    p.add_argument("--labeller", default=None, metavar="MODULE:FUNCTION",
+                   help="labelling function (obs, info) -> frozenset of propositions (default info['propositions']; "
+                        "imported in every worker)")
+
+
 def config_from_args(args: argparse.Namespace) -> Any:
     """The :class:`PaperConfig` the parsed options ask for (``--fast`` starts from the reduced one).
 
@@ -85,6 +104,14 @@ def config_from_args(args: argparse.Namespace) -> Any:
             changes[name] = value
     if args.conditions:
         changes["conditions"] = tuple(c.strip() for c in args.conditions.split(",") if c.strip())
+    env_id = getattr(args, "env_id", None)
+    if env_id is not None:
+        changes["env_id"] = env_id
+        changes.setdefault("context", "experience")      # an arbitrary env has no descriptions to embed
+    if getattr(args, "env_arg", None):
+        changes["env_args"] = list(args.env_arg)
+    if getattr(args, "labeller", None) is not None:
+        changes["labeller"] = args.labeller
     if getattr(args, "learner", "tabular") == "deep":
         from ltlaux.experiments.paper import DEEP_BUDGET
 
@@ -166,6 +193,22 @@ def check_arguments(args: argparse.Namespace) -> None:
     if map_path is not None and getattr(args, "task", None) is None:
         raise ConfigError("expected --task FORMULA with --map (the default task names the built-in house's "
                           f"objects), got none for --map {map_path!r}")
+    env_id = getattr(args, "env_id", None)
+    if env_id is not None:
+        if map_path is not None or getattr(args, "objects", None) is not None or str(getattr(args, "scale", 1)).strip() != "1":
+            raise ConfigError(f"expected either --env or a house (--map/--objects/--scale), got both (--env {env_id})")
+        if getattr(args, "task", None) is None:
+            raise ConfigError("expected --task FORMULA with --env (the default task names the built-in house's "
+                              f"objects), got none for --env {env_id}")
+        if getattr(args, "learner", "tabular") == "deep":
+            raise ConfigError(f"expected --learner tabular with --env (the deep learner needs a homegrid house), "
+                              f"got --learner deep with --env {env_id}")
+    elif getattr(args, "env_arg", None):
+        raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
+    if getattr(args, "labeller", None) is not None:
+        from ltlaux.environments import load_labeller
+
+        load_labeller(args.labeller)                     # fails here, not in every worker
     if args.dask:
         _check_scheduler(args.dask)
     check_output_dir(args.out, "--out")
@@ -199,6 +242,7 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
+    check_arguments(args)                # the flags' own messages, before the configuration's
     return run_and_report(args, config_from_args(args))
 
 
@@ -251,7 +295,17 @@ def grid_from_args(args: argparse.Namespace) -> Any:
     from ltlaux.experiments.sensitivity import SensitivityGrid
 
     conditions = tuple(c.strip() for c in args.conditions.split(",") if c.strip())
-    base = PaperConfig(n_aux=args.n_aux, conditions=conditions).with_changes(alpha=args.alpha, gamma=args.gamma)
+    env_id = getattr(args, "env_id", None)
+    changes: dict[str, Any] = {"alpha": args.alpha, "gamma": args.gamma}
+    if getattr(args, "task", None) is not None:
+        changes["task"] = args.task
+    if env_id is not None:
+        changes.update(env_id=env_id, env_args=list(args.env_arg))
+    if getattr(args, "labeller", None) is not None:
+        changes["labeller"] = args.labeller
+    if args.context is None:
+        args.context = "experience" if env_id is not None else "descriptions"
+    base = PaperConfig(n_aux=args.n_aux, conditions=conditions).with_changes(**changes)
     return SensitivityGrid(
         scale=parse_values(args.scale, int, "--scale"), steps=parse_values(args.steps, int, "--steps"),
         horizon=parse_values(args.horizon, int, "--horizon"), epsilon=parse_values(args.epsilon, float, "--epsilon"),
@@ -308,6 +362,7 @@ def register(subparsers: Any) -> None:
     paper.add_argument("--learner", choices=["tabular", "deep"], default="tabular",
                        help="tabular policy bank (default) or the counterfactual DQN (30,000 steps unless --steps)")
     add_paper_arguments(paper, out_default="out/paper")
+    add_env_arguments(paper)
     paper.add_argument("--best-vs-best", metavar="VALUES", default=None,
                        help="tune q_init per behaviour among these values (e.g. 0,0.05,1) on held-out seeds, "
                             "then compare each at its best on the experiment's seeds")
@@ -324,7 +379,11 @@ def register(subparsers: Any) -> None:
     sens.add_argument("--horizon", default="1000", help="episode horizons (default 1000)")
     sens.add_argument("--epsilon", default="0.1", help="ε values (default 0.1)")
     sens.add_argument("--q-init", default="0", help="initial Q values, e.g. 0,0.05,1 (default 0)")
-    sens.add_argument("--context", default="descriptions", help="generation contexts, comma-separated: descriptions, names, masked, experience, hybrid")
+    sens.add_argument("--context", default=None,
+                      help="generation contexts, comma-separated: descriptions, names, masked, experience, hybrid "
+                           "(default descriptions; experience with --env)")
+    sens.add_argument("--task", default=None, help="target task (default: the paper's food task; needed with --env)")
+    add_env_arguments(sens)
     sens.add_argument("--alpha", type=float, default=0.5, help="α of every run (default 0.5)")
     sens.add_argument("--gamma", type=float, default=0.95, help="γ of every run (default 0.95)")
     sens.add_argument("--seeds", type=int, default=5, help="seeds per setting (default 5)")

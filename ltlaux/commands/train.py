@@ -78,6 +78,8 @@ def register(subparsers: Any) -> None:
                    help=f"steps between greedy evaluations (default {_DEFAULTS.eval_interval})")
     p.add_argument("--env", dest="env_id", default=None, metavar="ENV_ID",
                    help="a registered Gymnasium environment (gymnasium.make(ENV_ID)) instead of the house")
+    p.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
+                   help="a keyword for gymnasium.make with --env, e.g. is_slippery=false (parsed; repeatable)")
     p.add_argument("--labeller", default=None, metavar="MODULE:FUNCTION",
                    help="labelling function (obs, info) -> frozenset of propositions (default info['propositions'])")
     p.add_argument("--map", dest="map_path", default=None, help="map file (default: the paper's house)")
@@ -106,35 +108,14 @@ def _config(args: argparse.Namespace) -> TrainConfig:
 
 
 def load_labeller(spec: str) -> Any:
-    """The function named by ``module:function`` (imported with :mod:`importlib`, never evaluated).
+    """The function named by ``module:function`` (:func:`ltlaux.environments.load_labeller`).
 
     >>> load_labeller("ltlaux.labelling:info_labeller").__name__
     'info_labeller'
-    >>> load_labeller("ltlaux.labelling")
-    Traceback (most recent call last):
-    ...
-    ltlaux.errors.ConfigError: expected --labeller MODULE:FUNCTION, got 'ltlaux.labelling'
-    >>> load_labeller("ltlaux.labelling:no_such_thing")
-    Traceback (most recent call last):
-    ...
-    ltlaux.errors.ConfigError: expected a callable no_such_thing in module ltlaux.labelling, got none
     """
-    import importlib
+    from ltlaux.environments import load_labeller as load
 
-    from ltlaux.errors import ConfigError
-
-    module_name, sep, attr = spec.partition(":")
-    if not sep or not module_name or not attr or not all(part.isidentifier() for part in attr.split(".")):
-        raise ConfigError(f"expected --labeller MODULE:FUNCTION, got {spec!r}")
-    try:
-        target: Any = importlib.import_module(module_name)
-    except ImportError as exc:
-        raise ConfigError(f"expected an importable module {module_name}, got {type(exc).__name__}: {exc}") from None
-    for part in attr.split("."):
-        target = getattr(target, part, None)
-    if not callable(target):
-        raise ConfigError(f"expected a callable {attr} in module {module_name}, got {'none' if target is None else type(target).__name__}")
-    return target
+    return load(spec)
 
 
 def _env(args: argparse.Namespace) -> Any:
@@ -142,15 +123,14 @@ def _env(args: argparse.Namespace) -> Any:
     from ltlaux.errors import ConfigError
 
     if args.env_id is None:
+        if getattr(args, "env_arg", None):
+            raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
         return homegrid.make(map_path=args.map_path, objects_path=args.objects_path)
     if args.map_path is not None or args.objects_path is not None:
         raise ConfigError("expected either --env or --map/--objects, got both")
-    import gymnasium
+    from ltlaux.environments import make_env, parse_env_arg
 
-    try:
-        return gymnasium.make(args.env_id)
-    except gymnasium.error.Error as exc:
-        raise ConfigError(f"expected a registered Gymnasium environment, got {args.env_id!r} ({type(exc).__name__})") from None
+    return make_env(args.env_id, [parse_env_arg(a) for a in getattr(args, "env_arg", None) or []])
 
 
 def _tasks(args: argparse.Namespace, env: Any) -> tuple[Any, list[Any]]:

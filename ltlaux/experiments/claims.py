@@ -223,8 +223,12 @@ def check_claims(
         if not ours or not runs_b:
             claims.append(Claim(key, statement, test, (), f"needs conditions ours and {other}", metric_names))
             return
-        tests = tuple(decide(kind, sample(ours, kind), sample(runs_b, kind), alpha,
-                             margin if paired else None) for kind in METRICS)
+        samples = {kind: (sample(ours, kind), sample(runs_b, kind)) for kind in METRICS}
+        if all(np.all(np.isnan(np.asarray(x, dtype=float))) for pair in samples.values() for x in pair):
+            claims.append(Claim(key, statement, test, (), "not measured in this environment (no value in any run: "
+                                "no zones, or no world of cells)", metric_names))
+            return
+        tests = tuple(decide(kind, a, b, alpha, margin if paired else None) for kind, (a, b) in samples.items())
         claims.append(Claim(key, statement, test, tests, note(ours, runs_b) if note else "", metric_names))
 
     def identical_note(a: Sequence[Any], b: Sequence[Any]) -> str:

@@ -103,6 +103,14 @@ class PaperConfig:
             distance about ``scale`` times longer, exploration costlier.
         learner: ``"tabular"`` (the policy bank) or ``"deep"`` (the counterfactual DQN of
             :mod:`ltlaux.deep`, :func:`ltlaux.deep.paper.run_one_deep`; ``alpha`` unused).
+        env_id, env_args: any registered Gymnasium environment instead of a house,
+            ``gymnasium.make(env_id, **dict(env_args))`` (:func:`ltlaux.environments.make_env`;
+            its own ``TimeLimit`` stays). Without an object catalogue of its own, the objects
+            are the propositions an exploration of ``explore_steps`` steps saw, per seed
+            (:func:`ltlaux.environments.observed_catalogue`; docs/learning.md).
+        labeller: ``"module:function"``, the labelling function of the runs
+            (:mod:`ltlaux.labelling`; default ``info["propositions"]``); a labeller means the
+            step route. Kept as text, so that every worker imports it itself.
 
     Build one with keywords of both levels through :meth:`with_changes`:
 
@@ -130,10 +138,25 @@ class PaperConfig:
     objects_path: str | None = None
     scale: int = 1
     learner: str = "tabular"
+    env_id: str | None = None
+    env_args: tuple[tuple[str, Any], ...] = ()
+    labeller: str | None = None
 
     def __post_init__(self) -> None:
         if self.learner not in ("tabular", "deep"):
             raise ConfigError(f"expected learner 'tabular' or 'deep', got {self.learner!r}")
+        if self.env_id is not None:
+            if not isinstance(self.env_id, str) or not self.env_id:
+                raise ConfigError(f"expected env_id a Gymnasium environment id, got {self.env_id!r}")
+            if self.map_path is not None or self.objects_path is not None or self.scale != 1:
+                raise ConfigError("expected either env_id or a house (map_path, objects_path, scale), got both")
+            if self.learner == "deep":
+                raise ConfigError(f"expected learner 'tabular' with env_id (the deep learner needs a homegrid "
+                                  f"house), got 'deep' with env_id {self.env_id!r}")
+        elif self.env_args:
+            raise ConfigError(f"expected env_id with env_args, got env_args {dict(self.env_args)!r} alone")
+        if self.labeller is not None and self.learner == "deep":
+            raise ConfigError("expected learner 'tabular' with a labeller, got 'deep'")
         check_int("seeds", self.seeds, 1)
         check_int("scale", self.scale, 1)
         if not isinstance(self.train, TrainConfig):
@@ -190,6 +213,8 @@ class PaperConfig:
                                          for o in changes["overrides"])
         if "conditions" in changes:
             changes["conditions"] = tuple(changes["conditions"])
+        if "env_args" in changes:
+            changes["env_args"] = _env_args(changes["env_args"])
         base = self.train.replace(**train) if train else self.train
         return replace(self, train=base, **changes)
 
@@ -207,6 +232,7 @@ class PaperConfig:
         for condition, name, value in self.overrides:
             overrides.setdefault(condition, {})[name] = value
         d["overrides"] = overrides
+        d["env_args"] = dict(self.env_args)
         return d
 
     @classmethod
@@ -228,6 +254,8 @@ class PaperConfig:
         triples = tuple((c, name, value) for c, fields in overrides.items() for name, value in fields.items())
         if "conditions" in data:
             data["conditions"] = tuple(data["conditions"])
+        if "env_args" in data:
+            data["env_args"] = _env_args(data["env_args"] or {})
         known = {f.name for f in dataclasses.fields(cls)}
         return cls(**{k: v for k, v in data.items() if k in known}, train=PAPER_TRAIN.replace(**train),
                    overrides=triples)
@@ -238,6 +266,10 @@ class PaperConfig:
         >>> PaperConfig(scale=2).make_env().unwrapped.world.width
         58
         """
+        if self.env_id is not None:
+            from ltlaux.environments import make_env
+
+            return make_env(self.env_id, self.env_args)
         import homegrid
 
         horizon = self.train.horizon
@@ -253,6 +285,33 @@ class PaperConfig:
         return homegrid.load_map(text, objects_path.read_text(encoding="utf-8-sig"),
                                  map_source=f"{map_path} (scaled x{self.scale})", objects_source=str(objects_path),
                                  max_episode_steps=horizon)
+
+
+    def labeller_function(self) -> Any:
+        """The labeller :attr:`labeller` names, imported (``None`` without one).
+
+        >>> PaperConfig(labeller="ltlaux.labelling:info_labeller").labeller_function().__name__
+        'info_labeller'
+        """
+        if self.labeller is None:
+            return None
+        from ltlaux.environments import load_labeller
+
+        return load_labeller(self.labeller)
+
+
+def _env_args(value: Any) -> tuple[tuple[str, Any], ...]:
+    """``env_args`` as sorted ``(key, value)`` pairs, from a mapping, pairs or ``KEY=VALUE`` strings.
+
+    >>> _env_args({"b": 1, "a": True}), _env_args(["is_slippery=false"])
+    ((('a', True), ('b', 1)), (('is_slippery', False),))
+    """
+    from ltlaux.environments import parse_env_arg
+
+    items = value.items() if isinstance(value, Mapping) else [parse_env_arg(v) if isinstance(v, str) else tuple(v)
+                                                               for v in value]
+    pairs = dict(items)
+    return tuple(sorted(pairs.items()))
 
 
 FAST = dict(seeds=3, steps=300_000, eval_interval=10_000)

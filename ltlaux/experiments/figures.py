@@ -106,8 +106,9 @@ def results_figure(
     path: str | Path,
     n_seeds: int,
     online: Mapping[str, np.ndarray] | None = None,
+    target_label: str = "normalised discounted reward (greedy policy)",
 ) -> Path:
-    """Figures (a) and (b) side by side: target normalised reward and aux success.
+    """Figures (a) and (b) side by side: target normalised reward (``target_label``) and aux success.
 
     With ``online`` curves (share of training episodes that satisfied the target) a
     middle panel shows the reward the behaviour actually collects while learning.
@@ -121,7 +122,7 @@ def results_figure(
     """
     panels = 3 if online is not None else 2
     fig, axes = new_figure((5.5 * panels, 4.2), 1, panels)
-    plot_curves(axes[0], steps, target_return, "normalised discounted reward (greedy policy)",
+    plot_curves(axes[0], steps, target_return, target_label,
                 f"(a) target task (mean, 95% CI, {n_seeds} seeds)")
     if online is not None:
         plot_curves(axes[1], steps, online, "share of training episodes satisfying it",

@@ -65,7 +65,10 @@ __all__ = ["AUX_GROUPS", "aux_breakdown", "aux_task_rows", "CONDITIONS", "CONTEX
 
 
 def _zone_share(world: Any, counts: np.ndarray, zone: str) -> float:
-    """Share of the visits in ``counts`` that fall in ``zone`` (0 when nothing was visited)."""
+    """Share of the visits in ``counts`` that fall in ``zone`` (0 when nothing was visited;
+    ``nan`` without a world of cells, or when the target has no zone)."""
+    if world is None or not zone:
+        return float("nan")
     counts = np.asarray(counts, dtype=float)
     total = counts.sum()
     if total == 0 or zone not in world.zones:
@@ -83,7 +86,10 @@ def target_zone(catalogue: Any, task: str) -> str:
     """
     import automata
 
+    if catalogue is None:
+        return ""
     zones = [catalogue[p].zone for p in automata.propositions(automata.parse(task)) if p in catalogue]
+    zones = [z for z in zones if z]
     if not zones:
         return ""
     values, counts = np.unique(np.asarray(zones), return_counts=True)
@@ -91,7 +97,9 @@ def target_zone(catalogue: Any, task: str) -> str:
 
 
 def _coverage(world: Any, counts: Any) -> float:
-    """Share of the cells reachable from the start that ``counts`` visits at least once."""
+    """Share of the cells reachable from the start that ``counts`` visits at least once (``nan`` without a world)."""
+    if world is None:
+        return float("nan")
     reachable = world.distances(world.start) >= 0
     return float((np.asarray(counts)[reachable] > 0).sum() / reachable.sum())
 
@@ -120,7 +128,7 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
     env = config.make_env()
     behaviour = "random" if condition == "baseline1" else "epsilon-greedy"
     began = time.perf_counter()
-    trainer = Trainer.create(env, task, list(aux), behaviour, tcfg)
+    trainer = Trainer.create(env, task, list(aux), behaviour, tcfg, labeller=config.labeller_function())
     # Online performance: the share of the training episodes between two evaluations that
     # satisfied the target (the reward the agent actually collects while it learns).
     online = [float("nan")]
@@ -133,9 +141,12 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
         episodes, accepted = e, a
     seconds = time.perf_counter() - began
     run = trainer.result(seconds)
+    # On the step route optima are unknown: the curves are the greedy rollouts' discounted returns.
+    step_route = trainer.route == "step"
     return record_from_curves(
         condition, seed, task, aux, config, env, behaviour=behaviour, train=tcfg.to_dict(), steps=run.curves.steps,
-        success=run.curves.success, normalised=run.curves.normalised_return, online=online,
+        success=run.curves.success, normalised=run.curves.returns if step_route else run.curves.normalised_return,
+        return_kind="discounted" if step_route else "normalised", cells=not step_route, online=online,
         final_success=run.final_success, optimal_steps=run.optimal_steps, states=run.bank.num_states,
         episodes=run.episodes, accepted=run.accepted_episodes, visits=run.visits,
         first=run.visits_first_episode, last=run.visits_last_episode, seconds=seconds,
@@ -146,16 +157,22 @@ def record_from_curves(condition: str, seed: int, task: str, aux: Sequence[str],
                        behaviour: str, train: dict[str, Any], steps: Any, success: Any, normalised: Any,
                        online: list[float], final_success: Sequence[bool], optimal_steps: Sequence[int],
                        states: int, episodes: int, accepted: int, visits: Any, first: Any, last: Any,
-                       seconds: float) -> RunRecord:
+                       seconds: float, return_kind: str = "normalised", cells: bool = True) -> RunRecord:
     """The :class:`RunRecord` of one finished run, from its curves and visit counts (any learner).
 
-    ``success`` and ``normalised`` are ``[evaluation][task]`` (target first); the zone
-    shares, coverage, aux-task zones and ``context_steps`` are computed here, from ``env``'s
-    world and catalogue, so every learner reports them the same way.
+    ``success`` and ``normalised`` are ``[evaluation][task]`` (target first; ``return_kind``
+    says whether the returns are normalised by the optimum or plain discounted returns); the
+    zone shares, coverage, aux-task zones and ``context_steps`` are computed here, from
+    ``env``'s world and catalogue, so every learner reports them the same way. ``cells``:
+    the visit counts are per cell of ``env``'s world (else per observation: no zone shares
+    and no coverage).
     """
     import warnings
 
-    world, catalogue = env.unwrapped.world, env.unwrapped.catalogue
+    from ltlaux.environments import env_catalogue
+
+    world = getattr(env.unwrapped, "world", None) if cells else None
+    catalogue = env_catalogue(env)
     success = np.asarray(success, dtype=float)
     normalised = np.asarray(normalised, dtype=float)
     n = len(steps)
@@ -196,7 +213,8 @@ def record_from_curves(condition: str, seed: int, task: str, aux: Sequence[str],
         coverage_all=_coverage(world, visits),
         coverage_last=_coverage(world, last),
         seconds=seconds,
-        context_steps=context_steps(config, condition),
+        context_steps=context_steps(config, condition, discovered=catalogue is None),
+        return_kind=return_kind,
     )
 
 
@@ -214,19 +232,24 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
     [2, 2]
     """
     import automata
+    from ltlaux.environments import env_catalogue
     from ltlaux.generate import generate_auxiliary_tasks, random_sequential_tasks
 
     env = cfg.make_env()
-    catalogue = env.unwrapped.catalogue
-    target = automata.parse(cfg.task, propositions=catalogue.names)
+    own = env_catalogue(env)
+    _check_context(cfg, own)
+    target = automata.parse(cfg.task, propositions=None if own is None else own.names)
     length = len(automata.propositions(target))
     out: dict[int, dict[str, list[str]]] = {}
     need_ours = any(c in cfg.conditions for c in ("ours", "baseline1"))
     for seed in cfg.seed_list:
         sets: dict[str, list[str]] = {"taskexplore": [], "random": []}
+        catalogue, experience = own, None
+        if own is None and (need_ours or "baseline2" in cfg.conditions):
+            catalogue, experience = discover_objects(cfg, env, seed)
         if need_ours:
             kwargs: dict[str, Any] = dict(n=cfg.n_aux, seed=seed, encoder=encoder,
-                                          **_generation_kwargs(cfg, env, seed, encoder))
+                                          **_generation_kwargs(cfg, env, seed, encoder, experience))
             sets["taskexplore"] = [str(t) for t in generate_auxiliary_tasks(target, catalogue, **kwargs)]
         if "baseline2" in cfg.conditions:
             sets["random"] = [str(t) for t in
@@ -235,11 +258,47 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
     return out
 
 
-def _generation_kwargs(cfg: PaperConfig, env: Any = None, seed: int = 0, encoder: Any = None) -> dict[str, Any]:
+def discover_objects(cfg: PaperConfig, env: Any, seed: int) -> tuple[Any, Any]:
+    """The objects of an env without a catalogue: what an exploration of it saw, and the exploration.
+
+    The exploration (:func:`ltlaux.experience.explore`, ``cfg.explore_steps`` steps with
+    ``seed`` and ``cfg``'s labeller) is the one the experience context uses, so it is paid
+    for once; the catalogue is every proposition it observed plus the target's own
+    (:func:`ltlaux.environments.observed_catalogue`).
+
+    >>> cfg = PaperConfig(env_id="FrozenLake-v1", env_args=(("is_slippery", False),), task="F goal",
+    ...                   labeller="ltlaux.labelling:frozen_lake_labeller", explore_steps=500)
+    >>> catalogue, experience = discover_objects(cfg, cfg.make_env(), seed=0)
+    >>> catalogue.names, experience.steps
+    (('goal', 'hole'), 500)
+    """
+    import automata
+    from ltlaux.environments import observed_catalogue
+    from ltlaux.experience import explore
+
+    experience = explore(env, cfg.explore_steps, seed=seed, labeller=cfg.labeller_function())
+    names = set(experience.seen_propositions) | set(automata.propositions(automata.parse(cfg.task)))
+    return observed_catalogue(names), experience
+
+
+def _check_context(cfg: PaperConfig, catalogue: Any) -> None:
+    """Descriptions need a catalogue that has them: refuse ``descriptions``/``masked`` on an env without one."""
+    from ltlaux.errors import ConfigError
+
+    if catalogue is None and (cfg.context in ("descriptions", "masked") and not cfg.names_only):
+        raise ConfigError(
+            f"expected --context names, experience or hybrid with --env {cfg.env_id} (it has no object "
+            f"catalogue, so no descriptions), got {cfg.context}")
+
+
+def _generation_kwargs(cfg: PaperConfig, env: Any = None, seed: int = 0, encoder: Any = None,
+                       experience: Any = None) -> dict[str, Any]:
     """The generator's keywords that the configuration decides (``c``, the text source, the context).
 
     ``"descriptions"`` is the generator's default (nothing to pass); ``"experience"`` and
-    ``"hybrid"`` get a context object that explores ``env`` with the run's seed.
+    ``"hybrid"`` get a context object that explores ``env`` with the run's seed (or uses
+    ``experience``, an exploration already made; the hybrid's semantic part then embeds
+    the names, the only text such objects have).
 
     >>> _generation_kwargs(PaperConfig(names_only=True, ucb_c=0.5))
     {'c': 0.5, 'source': 'names'}
@@ -254,20 +313,34 @@ def _generation_kwargs(cfg: PaperConfig, env: Any = None, seed: int = 0, encoder
     if cfg.context in ("names", "masked"):
         kwargs["context"] = cfg.context
     elif cfg.context in ("experience", "hybrid"):
-        from ltlaux.context import resolve_context
+        from ltlaux.context import ExperienceContext, HybridContext, SemanticContext, resolve_context
 
-        kwargs["context"] = resolve_context(cfg.context, env=env if env is not None else cfg.make_env(), seed=seed,
-                                            encoder=encoder, explore_steps=cfg.explore_steps)
+        if experience is not None:
+            exp = ExperienceContext(env, explore_steps=cfg.explore_steps, seed=seed,
+                                    labeller=cfg.labeller_function(), experience=experience)
+            kwargs["context"] = exp if cfg.context == "experience" else HybridContext(
+                SemanticContext("names", encoder), exp)
+        else:
+            kwargs["context"] = resolve_context(cfg.context, env=env if env is not None else cfg.make_env(),
+                                                seed=seed, encoder=encoder, explore_steps=cfg.explore_steps,
+                                                labeller=cfg.labeller_function())
     return kwargs
 
 
-def context_steps(cfg: PaperConfig, condition: str) -> int:
+def context_steps(cfg: PaperConfig, condition: str, *, discovered: bool = False) -> int:
     """Environment steps a run's auxiliary tasks cost before learning (the experience exploration).
+
+    ``discovered``: the objects themselves came from that exploration (an env without a
+    catalogue), so the random sequential tasks of ``baseline2`` cost it too.
 
     >>> context_steps(PaperConfig(context="hybrid"), "ours"), context_steps(PaperConfig(context="hybrid"), "single")
     (10000, 0)
+    >>> context_steps(PaperConfig(), "baseline2", discovered=True)
+    10000
     """
-    if cfg.context in ("experience", "hybrid") and condition in ("ours", "baseline1"):
+    if condition == "single":
+        return 0
+    if discovered or (cfg.context in ("experience", "hybrid") and condition in ("ours", "baseline1")):
         return cfg.explore_steps
     return 0
 

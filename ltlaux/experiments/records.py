@@ -47,6 +47,9 @@ def _none_to_nan(values: Any) -> Any:
 #: Record fields that are float curves (``nan`` allowed, written as ``null``).
 _CURVES = ("target_return", "target_success", "target_online", "aux_success", "aux_return", "aux_task_return")
 
+#: Record fields that are float numbers that may be ``nan`` (no zone, no world of cells).
+_SCALARS = ("zone_share_first", "zone_share_last", "zone_share_all", "coverage_all", "coverage_last")
+
 #: The groups of auxiliary tasks that :func:`aux_breakdown` reports.
 AUX_GROUPS = ("all", "short", "long", "in_zone", "out_zone")
 
@@ -65,7 +68,10 @@ class RunRecord:
     the zone most of its objects live in. ``coverage_all`` / ``coverage_last``: share of the
     house's reachable cells visited during the run / its last episode. ``context_steps``:
     environment steps spent exploring for an experience or hybrid context before learning
-    (they come on top of ``steps``; 0 for the other contexts).
+    (they come on top of ``steps``; 0 for the other contexts). ``return_kind``: the
+    returns are ``"normalised"`` by the task's optimum (exact arrays), or plain
+    ``"discounted"`` returns of the greedy rollout (an env reached through ``step``, whose
+    optima are unknown); there ``zone_share_*`` and ``coverage_*`` are ``nan``.
 
     >>> import json
     >>> from ltlaux.experiments.testing import toy_results
@@ -105,12 +111,15 @@ class RunRecord:
     coverage_last: float = 0.0
     seconds: float = 0.0
     context_steps: int = 0
+    return_kind: str = "normalised"
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (``nan`` as ``None``; ``json.dumps(..., allow_nan=False)`` accepts it)."""
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         for key in _CURVES:
             d[key] = _nan_to_none(list(d[key]))
+        for key in _SCALARS:
+            d[key] = _nan_to_none(float(d[key]))
         return d
 
     @classmethod
@@ -135,6 +144,9 @@ class RunRecord:
         for key in _CURVES:
             if key in d:
                 d[key] = _none_to_nan(list(d[key]))
+        for key in _SCALARS:
+            if key in d:
+                d[key] = _none_to_nan(d[key])
         known = {f.name for f in dataclasses.fields(cls)}
         return cls(**{k: v for k, v in d.items() if k in known})
 
@@ -166,8 +178,10 @@ def aux_task_rows(run: RunRecord) -> list[dict[str, Any]]:
             "condition": run.condition, "seed": run.seed, "task": task,
             "optimal_steps": int(run.optimal_steps[1 + i]),
             "zone": run.aux_zones[i] if i < len(run.aux_zones) else "",
-            "short": bool(run.optimal_steps[1 + i] <= target_steps),
-            "in_zone": bool(i < len(run.aux_zones) and run.aux_zones[i] == run.zone),
+            "short": (None if target_steps < 0 or run.optimal_steps[1 + i] < 0
+                      else bool(run.optimal_steps[1 + i] <= target_steps)),
+            "in_zone": (None if not run.zone
+                        else bool(i < len(run.aux_zones) and run.aux_zones[i] == run.zone)),
             "success_final": float(success[-1, i]), "success_auc": float(success[:, i].mean()),
             "return_final": float(r[-1]),
             "return_auc": float(np.nanmean(r)) if not np.all(np.isnan(r)) else float("nan"),
@@ -176,8 +190,13 @@ def aux_task_rows(run: RunRecord) -> list[dict[str, Any]]:
 
 
 def _in_group(row: Mapping[str, Any], group: str) -> bool:
-    return {"all": True, "short": row["short"], "long": not row["short"], "in_zone": row["in_zone"],
-            "out_zone": not row["in_zone"]}[group]
+    """Whether an aux-task row is in a group (an unknown optimum or zone is in neither half)."""
+    if group == "all":
+        return True
+    flag = row["short"] if group in ("short", "long") else row["in_zone"]
+    if flag is None:
+        return False
+    return bool(flag) if group in ("short", "in_zone") else not flag
 
 
 def aux_breakdown(runs: Sequence[RunRecord]) -> dict[str, dict[str, Any]]:
@@ -230,6 +249,16 @@ class PaperResults:
     seconds: dict[str, float]
     backend: str
     extra: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def return_kind(self) -> str:
+        """``"normalised"`` when every run's returns are divided by the optimum, else ``"discounted"``.
+
+        >>> from ltlaux.experiments.testing import toy_results
+        >>> toy_results().return_kind
+        'normalised'
+        """
+        return "normalised" if all(r.return_kind == "normalised" for r in self.runs) else "discounted"
 
     def by_condition(self) -> dict[str, list[RunRecord]]:
         out: dict[str, list[RunRecord]] = {c: [] for c in self.config.conditions}

@@ -156,16 +156,18 @@ def write_outputs(results: PaperResults, out: str | Path, *, clusters: bool = Tr
     steps, target = results.curves("target_return")
     _, online = results.curves("target_online")
     _, aux = results.curves("aux_success")
+    label = TARGET_LABELS[results.return_kind]
     files["fig_results"] = str(results_figure(steps, target, aux, out / "results.png", results.config.seeds,
-                                              online=online))
+                                              online=online, target_label=label))
     n = results.config.seeds
-    files["fig_a_target"] = str(curve_figure(steps, target, out / "fig_a_target.png",
-                                             "normalised discounted reward (greedy policy)",
+    files["fig_a_target"] = str(curve_figure(steps, target, out / "fig_a_target.png", label,
                                              f"(a) target task (mean, 95% CI, {n} seeds)"))
     files["fig_b_aux"] = str(curve_figure(steps, aux, out / "fig_b_aux.png", "success rate over auxiliary tasks",
                                           f"(b) auxiliary tasks (mean, 95% CI, {n} seeds)"))
 
     import homegrid
+
+    from ltlaux.environments import env_catalogue
 
     env = results.config.make_env()
 
@@ -173,19 +175,37 @@ def write_outputs(results: PaperResults, out: str | Path, *, clusters: bool = Tr
         homegrid.draw_heatmap(ax, env, counts, show_counts=False)
         ax.set_title(title, fontsize=9)
 
-    panels = heatmap_panels(results)
+    panels = heatmap_panels(results) if _visits_on_cells(results, env) else []
     if panels:
         files["fig_heatmaps"] = str(heatmap_grid(draw_panel, panels, out / "fig_c_heatmaps.png"))
-    if clusters:
+    catalogue = env_catalogue(env)
+    if clusters and catalogue is not None:
         from ltlaux.clustering import cluster_objects, plot_clusters
 
-        catalogue = env.unwrapped.catalogue
         seed = results.config.base_seed
         panels = [(title, cluster_objects(catalogue, encoder, source=source, seed=seed))
                   for title, source in (("(d) object names", "names"), ("(d) object descriptions", None))]
-        files["fig_clusters"] = str(plot_clusters(panels, out / "fig_d_clusters.png",
-                                                  highlight=("kitchen_cabinet", "bathroom_cabinet")))
+        highlight = tuple(n for n in ("kitchen_cabinet", "bathroom_cabinet") if n in catalogue)
+        files["fig_clusters"] = str(plot_clusters(panels, out / "fig_d_clusters.png", highlight=highlight))
     return files
+
+
+#: The y label of the target's greedy curve, by :attr:`PaperResults.return_kind`.
+TARGET_LABELS = {"normalised": "normalised discounted reward (greedy policy)",
+                 "discounted": "discounted reward (greedy policy; optimum unknown)"}
+
+
+def _visits_on_cells(results: PaperResults, env: Any) -> bool:
+    """Whether the runs counted visits per cell of ``env``'s homegrid world (heat maps need that).
+
+    >>> import homegrid
+    >>> from ltlaux.experiments.testing import toy_results
+    >>> _visits_on_cells(toy_results(), homegrid.make())
+    True
+    """
+    world = getattr(env.unwrapped, "world", None)
+    return world is not None and results.return_kind == "normalised" and all(
+        len(r.visits) == world.num_cells for r in results.runs)
 
 
 def settings_text(cfg: PaperConfig) -> str:
@@ -229,11 +249,13 @@ def format_summary(results: PaperResults) -> str:
             f"{fmt(row['target_online_auc'], row['target_online_auc_ci']):>24} "
             f"{fmt(row['aux_success_final'], row['aux_success_final_ci']):>24} "
             f"{fmt(row['aux_success_auc'], row['aux_success_auc_ci']):>24} "
-            f"{row['zone_share_last']:>10.2f} {row['bank_states']:>6}"
+            f"{_share_text(row['zone_share_last']):>10} {row['bank_states']:>6}"
         )
     cfg = results.config
     s = results.seconds
-    lines.append("target reward: greedy policy from the start, discounted and divided by the BFS optimum; "
+    reward = ("discounted and divided by the BFS optimum" if results.return_kind == "normalised" else
+              "discounted (the env is reached through its step: optima unknown, nothing to divide by)")
+    lines.append(f"target reward: greedy policy from the start, {reward}; "
                  "target online: share of training episodes that satisfied the target; "
                  "zone share: visits of the last episode in the target's zone; AUC: mean over the curve; "
                  "[95% t interval over seeds, clipped to [0, 1]]")
@@ -242,9 +264,18 @@ def format_summary(results: PaperResults) -> str:
                  f"{settings_text(cfg)}; "
                  f"backend {results.backend}: generation {s['generate']:.1f} s, training {s['train']:.1f} s, "
                  f"total {s['total']:.1f} s (median run {s['train_run_median']:.2f} s)")
+    if cfg.env_id is not None:
+        lines.append(f"environment {cfg.env_id}" + (f" {dict(cfg.env_args)}" if cfg.env_args else "")
+                     + (f", labeller {cfg.labeller}" if cfg.labeller else ""))
+    discovered = any(r.context_steps and r.condition == "baseline2" for r in results.runs)
+    if discovered:
+        lines.append(f"the env has no object catalogue: the objects are the propositions an exploration of "
+                     f"{cfg.explore_steps:,} steps per seed saw, paid for before learning by every condition with "
+                     f"auxiliary tasks (docs/learning.md)")
     if cfg.context != "descriptions":
-        extra = (f"; it explored the house for {cfg.explore_steps:,} steps per seed before learning, on top of the "
-                 f"steps of ours and baseline 1" if cfg.context in ("experience", "hybrid") else "")
+        extra = (f"; it explored the {'environment' if cfg.env_id else 'house'} for {cfg.explore_steps:,} steps per "
+                 f"seed before learning, on top of the steps of ours and baseline 1"
+                 if cfg.context in ("experience", "hybrid") else "")
         lines.append(f"auxiliary tasks of ours and baseline 1 from the {cfg.context} context{extra} "
                      f"(docs/context.md)")
     lines.append("")
@@ -252,17 +283,27 @@ def format_summary(results: PaperResults) -> str:
                  "over the group's tasks, then the mean over seeds):")
     lines.append(format_aux_breakdown(results))
     lines.append("")
-    lines.append("Mechanism: share of the house's reachable cells visited (whole run / last episode), "
+    lines.append(f"Mechanism: share of the {'environment' if cfg.env_id else 'house'}'s reachable cells visited "
+                 "(whole run / last episode), "
                  "training episodes (median over seeds):")
     for row in results.summary_rows():
-        lines.append(f"  {row['condition']:<10} covers {row['coverage_all']:.2f} / {row['coverage_last']:.2f}, "
-                     f"{row['episodes_median']:,.0f} episodes, {row['zone_share_all']:.2f} of all visits "
-                     f"in the target's zone")
+        lines.append(f"  {row['condition']:<10} covers {_share_text(row['coverage_all'])} / "
+                     f"{_share_text(row['coverage_last'])}, {row['episodes_median']:,.0f} episodes, "
+                     f"{_share_text(row['zone_share_all'])} of all visits in the target's zone")
     lines.append("")
     lines.append("Claims of the paper (one-sided tests both ways at alpha = 0.05, on AUC and final values; "
                  "verdicts: holds, reversed, not significant, not learned):")
     lines.append(format_claims(check_claims(results.by_condition())))
     return "\n".join(lines)
+
+
+def _share_text(value: Any) -> str:
+    """A share with two decimals, or ``—`` when it was not measured (``nan``/``None``).
+
+    >>> _share_text(0.256), _share_text(float("nan"))
+    ('0.26', '—')
+    """
+    return "—" if value is None or not np.isfinite(value) else f"{value:.2f}"
 
 
 def claims_markdown(claims: list[Any]) -> str:
@@ -317,7 +358,7 @@ def format_markdown(results: PaperResults) -> str:
             f"| {fmt(row['target_online_auc'], row['target_online_auc_ci'])} "
             f"| {fmt(row['aux_success_final'], row['aux_success_final_ci'])} "
             f"| {fmt(row['aux_success_auc'], row['aux_success_auc_ci'])} "
-            f"| {row['zone_share_last']:.2f} | {row['bank_states']} |")
+            f"| {_share_text(row['zone_share_last'])} | {row['bank_states']} |")
     lines.append("")
     lines.append("Mean over seeds [95% t interval over seeds, clipped to [0, 1]]; AUC is the mean over the learning curve.")
     lines.append("")

@@ -108,10 +108,4 @@ class TwoRewardMachine:
         return "two-reward machine"
 
 
-_FROZEN_LAKE_4X4 = "SFFFFHFHFFFHHFFG"
-
-
-def frozen_lake_labeller(obs, info):
-    """FrozenLake-v1's default 4x4 map: ``hole`` on H, ``goal`` on G (for ``--labeller``)."""
-    c = _FROZEN_LAKE_4X4[int(obs)]
-    return frozenset({"hole"}) if c == "H" else frozenset({"goal"}) if c == "G" else frozenset()
+from ltlaux.labelling import frozen_lake_labeller  # noqa: E402,F401  (the CLI tests name it here)
