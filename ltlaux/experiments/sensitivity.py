@@ -338,12 +338,21 @@ def format_phase_table(results: SensitivityResults) -> str:
         eg, rnd = mech.get("ours", {}), mech.get("baseline1", {})
         body.append([*[_axis_text(setting[a]) for a in axes], *[_cell(by[k]) for k in keys],
                      f"{eg.get('episodes', float('nan')):,.0f}/{rnd.get('episodes', float('nan')):,.0f}",
-                     f"{eg.get('coverage_last', float('nan')):.2f}/{rnd.get('coverage_last', float('nan')):.2f}"])
+                     f"{_share(eg.get('coverage_last'))}/{_share(rnd.get('coverage_last'))}"])
     widths = [max(len(h), *(len(r[i]) for r in body)) for i, h in enumerate(head)]
     lines = [" | ".join(h.ljust(w) for h, w in zip(head, widths)).rstrip()]
     lines.append("-+-".join("-" * w for w in widths))
     lines.extend(" | ".join(v.ljust(w) for v, w in zip(r, widths)).rstrip() for r in body)
     return "\n".join(lines)
+
+
+def _share(value: Any) -> str:
+    """Two decimals, or ``—`` for a share that was not measured (no world of cells).
+
+    >>> _share(0.5), _share(float("nan")), _share(None)
+    ('0.50', '—', '—')
+    """
+    return "—" if value is None or not np.isfinite(value) else f"{value:.2f}"
 
 
 def phase_markdown(results: SensitivityResults) -> str:

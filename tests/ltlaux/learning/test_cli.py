@@ -94,7 +94,19 @@ def test_train_on_any_gymnasium_env_with_a_labeller(capsys):
     assert report["tasks"][0]["formula"] == "!hole U goal" and report["steps"] == 3000
 
 
+def test_train_env_args_reach_gymnasium_make(capsys):
+    # not slippery: the greedy policy reaches the goal in the shortest 6 steps
+    code = main(["train", "!hole U goal", "--env", "FrozenLake-v1", "--env-arg", "is_slippery=false",
+                 "--labeller", "ltlaux.labelling:frozen_lake_labeller", "--behaviour", "random",
+                 "--steps", "5000", "--no-progress", "--json"])
+    report = strict_loads(capsys.readouterr().out)
+    assert code == 0 and report["route"] == "step" and report["tasks"][0]["final_success"] is True
+
+
 @pytest.mark.parametrize("argv, message", [
+    (["--env-arg", "is_slippery=false"], "expected --env ENV_ID with --env-arg, got --env-arg is_slippery=false alone"),
+    (["--env", "FrozenLake-v1", "--env-arg", "slippery"],
+     "expected --env-arg KEY=VALUE with KEY a Python identifier, got 'slippery'"),
     (["--env", "NoSuchEnv-v9"], "expected a registered Gymnasium environment, got 'NoSuchEnv-v9' (NameNotFound)"),
     (["--env", "FrozenLake-v1", "--labeller", "os.path"], "expected --labeller MODULE:FUNCTION, got 'os.path'"),
     (["--env", "FrozenLake-v1", "--labeller", "no_such_module_xyz:f"],
