@@ -205,7 +205,7 @@ def run(args: argparse.Namespace) -> int:
     with working("ltlaux train: loading the map", progress_enabled(args) and args.map_path is not None):
         env = _env(args)
     if args.resume is not None:
-        trainer = Trainer.load(env, args.resume)              # the checkpoint is read once
+        trainer = Trainer.load(env, args.resume, labeller=labeller)    # the checkpoint is read once
         _refuse_changes(args, trainer)
         total = args.steps if args.steps is not None else trainer.config.steps
         if not isinstance(total, int) or total < trainer.step:
@@ -214,9 +214,6 @@ def run(args: argparse.Namespace) -> int:
         target, aux = _tasks(args, env)
         trainer = Trainer.create(env, target, aux, behaviour=args.behaviour or "epsilon-greedy", config=cfg,
                                  warm_start=args.warm_start, labeller=labeller)
-        if save_to is not None and trainer.stepper is not None:
-            raise ConfigError("expected a run on exact arrays with --checkpoint, got a step-based run "
-                              "(an env's own state cannot be saved)")
         if trainer.stepper is None and int(trainer.optimum.steps[0]) < 0:    # exact arrays: reachability is known
             import automata
 
@@ -308,6 +305,10 @@ def _refuse_changes(args: argparse.Namespace, trainer: Any) -> None:
         changed.append(f"--behaviour {args.behaviour} (saved {trainer.behaviour.name})")
     if args.warm_start is not None:
         changed.append(f"--warm-start {args.warm_start} (the saved run's bank is already initialised)")
+    if args.labeller is not None and trainer.stepper is not None:
+        saved_labeller = getattr(trainer.stepper, "saved_labeller", None)
+        if saved_labeller is not None and args.labeller != saved_labeller:
+            changed.append(f"--labeller {args.labeller} (saved {saved_labeller})")
     if changed:
         raise ConfigError(
             f"expected --resume to continue the saved run unchanged, got {', '.join(changed)} "

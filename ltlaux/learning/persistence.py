@@ -76,14 +76,20 @@ def save_trainer(trainer: Any, path: str | os.PathLike[str]) -> None:
         "rng": _jsonable_rng_state(trainer.rng),
         "fingerprint": trainer.fingerprint,
         "warm_started": trainer.warm_started,
+        "route": trainer.route,
     }
+    if trainer.stepper is not None:
+        meta["step"] = trainer.stepper.to_meta()
     write_checkpoint(path, arrays, meta)
 
 
-def load_trainer_fields(env: Any, path: str | os.PathLike[str]) -> dict[str, Any]:
+def load_trainer_fields(env: Any, path: str | os.PathLike[str], labeller: Any = None) -> dict[str, Any]:
     """The fields of the :class:`~ltlaux.learning.Trainer` saved in ``path``, checked against ``env``.
 
-    ``Trainer.load(env, path)`` is ``Trainer(**load_trainer_fields(env, path))``.
+    ``Trainer.load(env, path)`` is ``Trainer(**load_trainer_fields(env, path))`` (then, for a
+    step-route run, the start of a new episode: :meth:`StepSource.resume_episode`).
+    ``labeller`` is needed only for a step-route run whose labeller cannot be imported by
+    name (a lambda, a closure).
 
     >>> import tempfile, pathlib
     >>> with tempfile.TemporaryDirectory() as d:
@@ -93,14 +99,19 @@ def load_trainer_fields(env: Any, path: str | os.PathLike[str]) -> dict[str, Any
     ['bank', 'behaviour', 'config']
     """
     arrays, meta = _read_training_checkpoint(path)
-    world = world_of(env)
-    fingerprint = world_fingerprint(world)
-    if meta["fingerprint"] != fingerprint:
-        raise CheckpointError(
-            f"expected the environment the checkpoint was made in (fingerprint {meta['fingerprint'][:12]}), "
-            f"got fingerprint {fingerprint[:12]} in {path}"
-        )
     bank = _bank_from(arrays, meta)
+    extra: dict[str, Any] = {}
+    if meta.get("route") == "step":
+        world = None
+        extra = _step_fields(env, path, meta, bank, labeller, arrays["state"])
+    else:
+        world = world_of(env)
+        fingerprint = world_fingerprint(world)
+        if meta["fingerprint"] != fingerprint:
+            raise CheckpointError(
+                f"expected the environment the checkpoint was made in (fingerprint {meta['fingerprint'][:12]}), "
+                f"got fingerprint {fingerprint[:12]} in {path}"
+            )
     rng = np.random.Generator(np.random.PCG64())
     try:
         rng.bit_generator.state = meta["rng"]
@@ -125,7 +136,35 @@ def load_trainer_fields(env: Any, path: str | os.PathLike[str]) -> dict[str, Any
         curve_normalised=[arrays["curve_normalised"][i].copy() for i in range(n)],
         hoa=tuple(meta["hoa"]),
         warm_started=int(meta["warm_started"]),
+        **extra,
     )
+
+
+def _step_fields(env: Any, path: str | os.PathLike[str], meta: dict[str, Any], bank: PolicyBank,
+                 labeller: Any, state: np.ndarray) -> dict[str, Any]:
+    """The step source of a saved step-route run, on ``env`` reset with a seed of its own.
+
+    The env's own state was not saved: the reset's seed comes from the run's seed and the
+    number of episodes so far (a Generator seeded with both), so a resumed run is
+    repeatable, and it differs from the uninterrupted one from the resume on.
+    """
+    from ltlaux.learning.sources import time_limit
+    from ltlaux.learning.stepping import StepSource
+    from ltlaux.learning.tasks import automaton_of, task_formula
+
+    episodes = int(state[3])
+    seed = int(np.random.default_rng([int(meta["seed"]), episodes]).integers(2**31))
+    source = StepSource.restore(env, meta["step"], list(bank.letters), labeller, seed=seed, where=str(path))
+    try:
+        dfas = [automaton_of(task_formula(t)) for t in bank.tasks]
+    except Exception as exc:  # noqa: BLE001 - a reward machine's text is not a formula
+        if not source.precomputed:
+            raise CheckpointError(f"expected the tasks' formulas to rebuild their automata, got {type(exc).__name__}: "
+                                  f"{exc} in {path}") from None
+        dfas = []                                 # every letter is in the bank already: no growth needs them
+    source.attach(dfas, bank)
+    source.q_init = float(TrainConfig.from_dict(meta["config"]).q_init)   # attach reads it off a fresh bank
+    return {"stepper": source, "time_limit": time_limit(env), "automata": tuple(dfas) or None}
 
 
 def _jsonable_rng_state(rng: np.random.Generator) -> dict[str, Any]:

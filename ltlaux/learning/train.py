@@ -85,8 +85,8 @@ def train(
       residual keys start from its Q tables;
     - ``progress``: called with the number of steps of each finished stretch;
     - ``checkpoint_path`` / ``checkpoint_every``: save the run atomically as it goes
-      (continue it with :func:`resume`; array route only); ``checkpoint_every`` needs a
-      ``checkpoint_path``.
+      (continue it with :func:`resume`; a step-route run resumes at a new episode);
+      ``checkpoint_every`` needs a ``checkpoint_path``.
 
     ``behaviour``, ``config`` and ``seed`` given by position still work for one release,
     with a ``DeprecationWarning``. A task whose acceptance can be left again (a weak ``X``,
@@ -126,9 +126,6 @@ def train(
     if checkpoint_every is not None and checkpoint_path is None:
         raise ConfigError(f"expected a checkpoint_path with checkpoint_every={checkpoint_every}, got none")
     trainer = Trainer.create(env, target, aux_tasks, behaviour, config, seed, warm_start, labeller=labeller, route=route)
-    if checkpoint_path is not None and trainer.stepper is not None:
-        raise ConfigError("expected a run on exact arrays with checkpoint_path, got a step-based run "
-                          "(an env's own state cannot be saved)")
     return trainer.run(progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)
 
 
@@ -137,13 +134,17 @@ def resume(
     checkpoint_path: str | os.PathLike[str],
     steps: int | None = None,
     *,
+    labeller: Any = None,
     progress: Progress | None = None,
     checkpoint_every: int | None = None,
 ) -> TrainingRun:
     """Continue a saved run to ``steps`` total steps (default: its configured ``steps``).
 
-    The continued run equals the uninterrupted one bit for bit. It saves to the same
-    checkpoint every ``checkpoint_every`` steps (if given) and at the end.
+    On the array route the continued run equals the uninterrupted one bit for bit. On the
+    step route the env's own state is not in the checkpoint: the resumed run starts a new
+    episode at a reset (see :meth:`Trainer.load`; ``labeller`` for a labeller that cannot
+    be imported by name). It saves to the same checkpoint every ``checkpoint_every`` steps
+    (if given) and at the end.
 
     >>> import tempfile, pathlib
     >>> tmp = tempfile.TemporaryDirectory(); path = pathlib.Path(tmp.name) / "run.ckpt"
@@ -155,7 +156,7 @@ def resume(
     (True, [0, 100, 200, 300, 400, 500, 600])
     >>> tmp.cleanup()
     """
-    trainer = Trainer.load(env, checkpoint_path)
+    trainer = Trainer.load(env, checkpoint_path, labeller=labeller)
     if steps is not None:
         check_int("steps", steps, trainer.step, " (the checkpoint's step)")
     return trainer.run(steps, progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)

@@ -361,13 +361,21 @@ class Trainer:
     # -- persistence (delegated to ltlaux.learning.persistence) -----------------------------
 
     def save(self, path: str | os.PathLike[str]) -> None:
-        """Save everything needed to continue bit-identically, atomically (array route)."""
-        if self.stepper is not None:
-            raise ConfigError("expected a run on exact arrays to save a checkpoint, got a step-based run "
-                              "(an env's own state cannot be saved)")
+        """Save the run atomically: everything needed to continue it bit-identically on the
+        array route; on the step route everything but the env's own state (see :meth:`load`)."""
         persistence.save_trainer(self, path)
 
     @classmethod
-    def load(cls, env: Any, path: str | os.PathLike[str]) -> Trainer:
-        """Continue a run saved by :meth:`save` in the same environment."""
-        return cls(**persistence.load_trainer_fields(env, path))
+    def load(cls, env: Any, path: str | os.PathLike[str], *, labeller: Any = None) -> Trainer:
+        """Continue a run saved by :meth:`save` in the same environment.
+
+        A step-route run cannot restore the env's own state: the interrupted episode ends at
+        the checkpoint and the resumed run starts a new one at a reset of ``env`` (seeded from
+        the run's seed and its episode count). Its Q tables, counters, curves, observation
+        index and Generator continue exactly. ``labeller`` is needed only when the run's
+        labeller cannot be imported by name.
+        """
+        trainer = cls(**persistence.load_trainer_fields(env, path, labeller))
+        if trainer.stepper is not None:
+            trainer.stepper.resume_episode(trainer)
+        return trainer

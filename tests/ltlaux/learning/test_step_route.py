@@ -155,11 +155,9 @@ def test_time_limit_ends_step_route_episodes_and_is_reported():
     assert arrays.time_limit == 25 and arrays.episodes == 1_000 // 100      # the array route uses horizon
 
 
-def test_step_route_refuses_continuous_actions_and_checkpoints(tmp_path):
+def test_step_route_refuses_continuous_actions():
     with pytest.raises(ConfigError, match=r"^expected an env with Discrete actions, got action space Box"):
         train(gymnasium.make("MountainCarContinuous-v0"), "F goal", labeller=lambda o, i: frozenset(), steps=10)
-    with pytest.raises(ConfigError, match=r"^expected a run on exact arrays with checkpoint_path, got a step-based run"):
-        train(LineEnv(3), "F goal", steps=10, checkpoint_path=tmp_path / "a.ckpt")
 
 
 # ---- reward machines with per-transition rewards ---------------------------------------------
