@@ -166,6 +166,8 @@ def run(args) -> dict:
     houses = load_houses(args.houses.split(",") if args.houses else None)
     seeds = list(range(args.seeds))
     claim_seeds = list(range(args.claim_seeds))
+    # 1,000-step episodes: the learner gets the unwrapped house (no 500-step TimeLimit, which the learner
+    # honours); the exploration of the experience context goes through house.env's step, as measured
     cfg = dict(alpha=0.5, gamma=0.95, epsilon=0.1, horizon=1000)
     rows, t0 = [], time.perf_counter()
     for house in houses:
@@ -174,7 +176,7 @@ def run(args) -> dict:
         baseline = []
         for s in claim_seeds:
             aux = ltlaux.random_sequential_tasks(house.natural, length=len(tasks["six"]), n=args.n, seed=s)
-            r = ltlaux.train(house.env, six, aux, behaviour="epsilon-greedy",
+            r = ltlaux.train(house.env.unwrapped, six, aux, behaviour="epsilon-greedy",
                              config=ltlaux.TrainConfig(steps=args.steps, eval_interval=args.steps, seed=s, **cfg))
             baseline.append(float(np.mean(r.final_success[1:])))
             target_baseline = r.final_success[0]
@@ -193,7 +195,7 @@ def run(args) -> dict:
                     aux = ltlaux.generate_auxiliary_tasks(six, cat, n=args.n, seed=s, clusters=cl)
                     used = getattr(ctx, "steps_used", 0)
                     explore_used = used
-                    r = ltlaux.train(house.env, six, aux, behaviour="epsilon-greedy",
+                    r = ltlaux.train(house.env.unwrapped, six, aux, behaviour="epsilon-greedy",
                                      config=ltlaux.TrainConfig(steps=args.steps - used, eval_interval=args.steps,
                                                                seed=s, **cfg))
                     ours.append(float(np.mean(r.final_success[1:])))

@@ -125,7 +125,8 @@ def _env(args: argparse.Namespace) -> Any:
     if args.env_id is None:
         if getattr(args, "env_arg", None):
             raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
-        return homegrid.make(map_path=args.map_path, objects_path=args.objects_path)
+        # the house's episodes are --horizon long (the learner's horizon rules, not make's default 500)
+        return homegrid.make(map_path=args.map_path, objects_path=args.objects_path, max_episode_steps=None)
     if args.map_path is not None or args.objects_path is not None:
         raise ConfigError("expected either --env or --map/--objects, got both")
     from ltlaux.environments import make_env, parse_env_arg

@@ -260,8 +260,11 @@ class PaperConfig:
         return cls(**{k: v for k, v in data.items() if k in known}, train=PAPER_TRAIN.replace(**train),
                    overrides=triples)
 
-    def make_env(self) -> Any:
+    def make_env(self, horizon: int | None = None) -> Any:
         """The environment of this experiment (the built-in house unless files are given).
+
+        A house's ``TimeLimit`` is ``horizon`` (default ``train.horizon``; a condition with
+        its own horizon passes it); an ``env_id``'s env keeps its own limit.
 
         >>> PaperConfig(scale=2).make_env().unwrapped.world.width
         58
@@ -272,7 +275,7 @@ class PaperConfig:
             return make_env(self.env_id, self.env_args)
         import homegrid
 
-        horizon = self.train.horizon
+        horizon = self.train.horizon if horizon is None else horizon
         if self.scale == 1:
             return homegrid.make(self.map_path, self.objects_path, max_episode_steps=horizon)
 

@@ -125,7 +125,7 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
         return run_one_deep(condition, seed, config.task, aux, config)
     task = config.task
     tcfg = config.train_for(condition, seed)
-    env = config.make_env()
+    env = config.make_env(horizon=tcfg.horizon)
     behaviour = "random" if condition == "baseline1" else "epsilon-greedy"
     began = time.perf_counter()
     trainer = Trainer.create(env, task, list(aux), behaviour, tcfg, labeller=config.labeller_function())

@@ -158,6 +158,9 @@ class Trainer:
             raise ConfigError(f"expected aux_tasks a list of tasks, got {aux_tasks!r}")
         if warm_start is not None and not isinstance(warm_start, (PolicyBank, str, os.PathLike)):
             raise ConfigError(f"expected warm_start a PolicyBank or a checkpoint path, got {type(warm_start).__name__}")
+        limit = time_limit(env)
+        if limit is not None and limit < config.horizon:   # the env's TimeLimit is honoured on both routes
+            config = config.replace(horizon=limit)
         formulas = [task_formula(target)] + [task_formula(t) for t in aux_tasks]
         dfas = [automaton_of(f) for f in formulas]
         stepper = None
@@ -203,7 +206,7 @@ class Trainer:
             hoa=hoa,
             warm_started=warm,
             stepper=stepper,
-            time_limit=time_limit(env),
+            time_limit=limit,
             automata=tuple(dfas),
         )
         for counts in (trainer.visits, trainer.visits_first, trainer.visits_current):

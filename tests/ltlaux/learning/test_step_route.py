@@ -146,13 +146,17 @@ def test_a_wrapper_that_changes_the_dynamics_is_honoured():
         train(wrapped_env, TASKS[0], config=cfg, route="arrays")
 
 
-def test_time_limit_ends_step_route_episodes_and_is_reported():
+def test_time_limit_ends_episodes_on_both_routes_and_is_reported():
     env = homegrid.make(max_episode_steps=25)
     run = train(env, "F(sofa & F(fridge & F stove))", behaviour="random", steps=1_000, seed=0, route="step")
     assert run.time_limit == 25 and run.episodes == 1_000 // 25
     arrays = train(env, "F(sofa & F(fridge & F stove))", behaviour="random",
                    config=TrainConfig(steps=1_000, horizon=100), seed=0)
-    assert arrays.time_limit == 25 and arrays.episodes == 1_000 // 100      # the array route uses horizon
+    assert arrays.route == "arrays"               # the array route honours the TimeLimit too
+    assert arrays.time_limit == 25 and arrays.episodes == 1_000 // 25 and arrays.config.horizon == 25
+    longer = train(env, "F(sofa & F(fridge & F stove))", behaviour="random",
+                   config=TrainConfig(steps=1_000, horizon=10), seed=0)
+    assert longer.episodes == 1_000 // 10 and longer.config.horizon == 10     # a shorter horizon still rules
 
 
 def test_step_route_refuses_continuous_actions():
