@@ -66,8 +66,8 @@ class TrainingRun:
       task), ``steps``, ``warm_started`` (bank states initialised from a saved bank),
       ``seconds`` (wall time of the training loop of this call);
     - ``route``: ``"arrays"`` (exact arrays, compiled loop) or ``"step"`` (the env's own
-      ``step``); ``time_limit``: the env's ``TimeLimit`` (``None`` without), which the
-      step route honours and the array route does not (it uses ``config.horizon``).
+      ``step``); ``time_limit``: the env's ``TimeLimit`` (``None`` without), which both
+      routes honour (``config.horizon`` is the shorter of the two).
 
     ``F goal`` is 2 steps away (optimal return ``gamma ** 1`` with the default gamma
     0.99); an auxiliary task that the start cell already decides (here ``!goal``,

@@ -43,8 +43,9 @@ __all__ = [
     "wrappers_of",
 ]
 
-#: Gymnasium wrappers that do not change an env's dynamics (the array route ignores them;
-#: ``TimeLimit`` is reported as :attr:`ltlaux.learning.TrainingRun.time_limit`).
+#: Gymnasium wrappers that do not change an env's dynamics (the array route may run past them;
+#: a ``TimeLimit`` caps the episodes of both routes and is reported as
+#: :attr:`ltlaux.learning.TrainingRun.time_limit`).
 BOOKKEEPING_WRAPPERS: tuple[str, ...] = ("TimeLimit", "OrderEnforcing", "PassiveEnvChecker")
 
 
