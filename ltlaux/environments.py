@@ -25,7 +25,7 @@ from typing import Any
 
 from ltlaux.errors import ConfigError
 
-__all__ = ["env_catalogue", "load_labeller", "make_env", "observed_catalogue", "parse_env_arg"]
+__all__ = ["discover_catalogue", "env_catalogue", "load_labeller", "make_env", "observed_catalogue", "parse_env_arg"]
 
 
 def load_labeller(spec: str, flag: str = "--labeller") -> Any:
@@ -137,3 +137,24 @@ def env_catalogue(env: Any) -> Any | None:
     """
     catalogue = getattr(getattr(env, "unwrapped", env), "catalogue", None)
     return catalogue if catalogue is not None and hasattr(catalogue, "names") else None
+
+
+def discover_catalogue(env: Any, task: Any, steps: int, *, seed: int = 0, labeller: Any = None) -> tuple[Any, Any]:
+    """The objects of an env without a catalogue: what an exploration saw, and the exploration.
+
+    The exploration is :func:`ltlaux.experience.explore` (``steps`` steps through ``env``'s
+    ``step``, labelled by ``labeller``), the one the experience context uses, so it is paid
+    for once; the catalogue is every proposition it observed plus ``task``'s own.
+
+    >>> from ltlaux.labelling import frozen_lake_labeller
+    >>> cat, exp = discover_catalogue(make_env("FrozenLake-v1"), "F goal", 300, labeller=frozen_lake_labeller)
+    >>> cat.names, exp.steps
+    (('goal', 'hole'), 300)
+    """
+    import automata
+    from ltlaux.experience import explore
+
+    experience = explore(env, steps, seed=seed, labeller=labeller)
+    formula = automata.parse(task) if isinstance(task, str) else task
+    names = set(experience.seen_propositions) | set(automata.propositions(formula))
+    return observed_catalogue(names), experience

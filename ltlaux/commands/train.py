@@ -65,6 +65,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--encoder", choices=["minilm", "hashing"], default="minilm",
                    help="embedding model of --aux-from-generate: minilm (the paper's all-MiniLM-L6-v2, default) "
                         "or hashing (a bag-of-words test encoder, no model to load)")
+    p.add_argument("--explore-steps", type=int_at_least(1), default=None, metavar="N",
+                   help="on an env without an object catalogue, --aux-from-generate/--aux-random take the objects "
+                        "an exploration of N steps saw (default 10,000), and the experience context")
     p.add_argument("--aux-random", type=int_at_least(0), default=0, metavar="N",
                    help="add N random sequential tasks as long as the target (the paper's Baseline 2)")
     p.add_argument("--behaviour", choices=BEHAVIOURS, default=None, help="behaviour policy (default epsilon-greedy)")
@@ -134,24 +137,30 @@ def _env(args: argparse.Namespace) -> Any:
     return make_env(args.env_id, [parse_env_arg(a) for a in getattr(args, "env_arg", None) or []])
 
 
-def _tasks(args: argparse.Namespace, env: Any) -> tuple[Any, list[Any]]:
+def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[Any, list[Any]]:
+    """The target and aux tasks; an env without a catalogue gets its objects (and the
+    experience context) from an exploration of ``--explore-steps`` steps."""
     import automata
-    from ltlaux.errors import ConfigError
+    from ltlaux.environments import discover_catalogue, env_catalogue
 
-    catalogue = getattr(env.unwrapped, "catalogue", None)
+    catalogue = env_catalogue(env)
     names = None if catalogue is None else tuple(catalogue.names)
     target = automata.parse(args.formula, propositions=names, strict=True)
     aux: list[Any] = [automata.parse(a, propositions=names, strict=True) for a in args.aux]
+    context: Any = None
     if catalogue is None and (args.aux_from_generate or args.aux_random):
-        raise ConfigError(f"expected an environment with an object catalogue for --aux-from-generate/--aux-random, "
-                          f"got {args.env_id}")
+        from ltlaux.context import ExperienceContext
+
+        steps = getattr(args, "explore_steps", None) or 10_000
+        catalogue, experience = discover_catalogue(env, target, steps, seed=args.seed or 0, labeller=labeller)
+        context = ExperienceContext(experience=experience, labeller=labeller)
     if args.aux_from_generate:
         from ltlaux.embeddings import HashingEncoder
         from ltlaux.generate import generate_auxiliary_tasks
 
         encoder = HashingEncoder() if args.encoder == "hashing" else None    # None: MiniLM
         aux += [t.formula for t in generate_auxiliary_tasks(target, catalogue, n=args.aux_from_generate,
-                                                            seed=args.seed or 0, encoder=encoder)]
+                                                            seed=args.seed or 0, encoder=encoder, context=context)]
     if args.aux_random:
         from ltlaux.generate import random_sequential_tasks
 
@@ -212,7 +221,7 @@ def run(args: argparse.Namespace) -> int:
         if not isinstance(total, int) or total < trainer.step:
             raise ConfigError(f"expected --steps >= {trainer.step} (the checkpoint's step), got {total}")
     else:
-        target, aux = _tasks(args, env)
+        target, aux = _tasks(args, env, labeller)
         trainer = Trainer.create(env, target, aux, behaviour=args.behaviour or "epsilon-greedy", config=cfg,
                                  warm_start=args.warm_start, labeller=labeller)
         if trainer.stepper is None and int(trainer.optimum.steps[0]) < 0:    # exact arrays: reachability is known

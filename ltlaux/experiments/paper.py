@@ -261,10 +261,8 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
 def discover_objects(cfg: PaperConfig, env: Any, seed: int) -> tuple[Any, Any]:
     """The objects of an env without a catalogue: what an exploration of it saw, and the exploration.
 
-    The exploration (:func:`ltlaux.experience.explore`, ``cfg.explore_steps`` steps with
-    ``seed`` and ``cfg``'s labeller) is the one the experience context uses, so it is paid
-    for once; the catalogue is every proposition it observed plus the target's own
-    (:func:`ltlaux.environments.observed_catalogue`).
+    :func:`ltlaux.environments.discover_catalogue` with ``cfg.explore_steps`` steps, ``seed``
+    and ``cfg``'s labeller.
 
     >>> cfg = PaperConfig(env_id="FrozenLake-v1", env_args=(("is_slippery", False),), task="F goal",
     ...                   labeller="ltlaux.labelling:frozen_lake_labeller", explore_steps=500)
@@ -272,13 +270,9 @@ def discover_objects(cfg: PaperConfig, env: Any, seed: int) -> tuple[Any, Any]:
     >>> catalogue.names, experience.steps
     (('goal', 'hole'), 500)
     """
-    import automata
-    from ltlaux.environments import observed_catalogue
-    from ltlaux.experience import explore
+    from ltlaux.environments import discover_catalogue
 
-    experience = explore(env, cfg.explore_steps, seed=seed, labeller=cfg.labeller_function())
-    names = set(experience.seen_propositions) | set(automata.propositions(automata.parse(cfg.task)))
-    return observed_catalogue(names), experience
+    return discover_catalogue(env, cfg.task, cfg.explore_steps, seed=seed, labeller=cfg.labeller_function())
 
 
 def _check_context(cfg: PaperConfig, catalogue: Any) -> None:

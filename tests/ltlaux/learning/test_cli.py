@@ -103,6 +103,17 @@ def test_train_env_args_reach_gymnasium_make(capsys):
     assert code == 0 and report["route"] == "step" and report["tasks"][0]["final_success"] is True
 
 
+def test_train_generates_aux_tasks_on_an_env_without_catalogue(capsys):
+    # the objects come from an exploration (its propositions), the similarity from the experience context
+    code = main(["train", "!hole U goal", "--env", "FrozenLake-v1", "--env-arg", "is_slippery=false",
+                 "--labeller", "ltlaux.labelling:frozen_lake_labeller", "--aux-from-generate", "1", "--aux-random", "1",
+                 "--explore-steps", "500", "--steps", "2000", "--no-progress", "--json"])
+    report = strict_loads(capsys.readouterr().out)
+    assert code == 0
+    assert [t["formula"] for t in report["tasks"]][:2] == ["!hole U goal", "!goal U hole"]
+    assert report["tasks"][2]["formula"] in ("F(goal & F hole)", "F(hole & F goal)")
+
+
 @pytest.mark.parametrize("argv, message", [
     (["--env-arg", "is_slippery=false"], "expected --env ENV_ID with --env-arg, got --env-arg is_slippery=false alone"),
     (["--env", "FrozenLake-v1", "--env-arg", "slippery"],
@@ -112,8 +123,6 @@ def test_train_env_args_reach_gymnasium_make(capsys):
     (["--env", "FrozenLake-v1", "--labeller", "no_such_module_xyz:f"],
      "expected an importable module no_such_module_xyz, got ModuleNotFoundError: No module named 'no_such_module_xyz'"),
     (["--env", "FrozenLake-v1", "--labeller", "os:sep"], "expected a callable sep in module os, got str"),
-    (["--env", "FrozenLake-v1", "--aux-random", "2"],
-     "expected an environment with an object catalogue for --aux-from-generate/--aux-random, got FrozenLake-v1"),
     (["--env", "FrozenLake-v1", "--map", "x.txt"], "expected either --env or --map/--objects, got both"),
 ])
 def test_train_env_errors_are_one_line_with_exit_2(capsys, argv, message):
