@@ -154,6 +154,7 @@ class StepSource:
         self.trainer: Any = None
         self.eval_env: Any = None
         obs, info = env.reset(seed=seed)
+        self.start_had_propositions = "propositions" in info
         self.hashable_info = isinstance(info.get("propositions"), (tuple, frozenset, str, type(None)))
         self.start = self.cells.add(obs)
         self.start_letter = self.letter(obs, info)
@@ -180,6 +181,18 @@ class StepSource:
         """Unknown on this route: ``-1`` steps and value 0 (normalised returns are ``nan``)."""
         n = len(bank.task_start)
         return Optimum(steps=np.full(n, -1, dtype=np.int64), value=np.zeros(n, dtype=np.float64))
+
+    def without_propositions(self) -> bool:
+        """Whether the default labeller ran and the env never set ``info["propositions"]`` (every label empty).
+
+        >>> import gymnasium
+        >>> from ltlaux.learning import Trainer
+        >>> trainer = Trainer.create(gymnasium.make("FrozenLake-v1"), "F goal", route="step")
+        >>> trainer.advance(200); trainer.stepper.without_propositions()     # FrozenLake sets none
+        True
+        """
+        return (self.labeller is info_labeller and not self.start_had_propositions
+                and all(key is None or key == frozenset() for key in self.cache))
 
     def observation_index(self) -> ObservationIndex:
         """Observations to the rows of the Q tables (for policies)."""

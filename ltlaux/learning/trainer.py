@@ -316,7 +316,19 @@ class Trainer:
             self.config = self.config.replace(steps=steps)
         began = time.perf_counter()
         self.advance(self.config.steps, progress, checkpoint_path, checkpoint_every)
-        return self.result(time.perf_counter() - began)
+        seconds = time.perf_counter() - began
+        if self.stepper is not None and self.step > 0:
+            self._warn_unseen()
+        return self.result(seconds)
+
+    def _warn_unseen(self) -> None:
+        """Warn when the default labeller found no ``info["propositions"]`` at any step: every label was empty."""
+        if self.stepper.without_propositions():
+            import warnings
+
+            warnings.warn(f"the env never set info['propositions'] in {self.step:,} steps, so every label was empty "
+                          "and no task proposition ever held; give labeller=(obs, info) -> frozenset of propositions",
+                          UserWarning, stacklevel=4)
 
     def result(self, seconds: float = 0.0) -> TrainingRun:
         """The :class:`TrainingRun` as of now (adds a final evaluation off the grid)."""

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import re
 import warnings
 
 import gymnasium
@@ -11,6 +12,7 @@ import pytest
 import homegrid
 import ltlaux
 from ltlaux.errors import ConfigError
+from ltlaux.labelling import frozen_lake_labeller
 from ltlaux.learning import TrainConfig, train
 from tests.ltlaux.learning.worlds import LineEnv, TwoRewardMachine, line_world
 
@@ -253,3 +255,14 @@ def test_an_env_that_cannot_be_copied_trains_and_says_its_curves_are_empty():
     assert run.bank.q_cells.max() > 0                       # it learned all the same
     result = ltlaux.evaluate(LineEnv(3), run.policy(0), episodes=1, horizon=10)
     assert result.success_rate == 1.0
+
+
+def test_an_env_without_info_propositions_and_no_labeller_is_warned_about():
+    # FrozenLake sets no info["propositions"]: with the default labeller "goal" never holds
+    with pytest.warns(UserWarning, match=re.escape(
+            "the env never set info['propositions'] in 1,000 steps, so every label was empty and no task proposition "
+            "ever held; give labeller=(obs, info) -> frozenset of propositions")):
+        train(gymnasium.make("FrozenLake-v1"), "F goal", steps=1_000, seed=0)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")               # a labeller that reports it: no warning
+        train(gymnasium.make("FrozenLake-v1"), "F goal", labeller=frozen_lake_labeller, steps=20_000, seed=0)
