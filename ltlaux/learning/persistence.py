@@ -79,7 +79,9 @@ def save_trainer(trainer: Any, path: str | os.PathLike[str]) -> None:
         "route": trainer.route,
     }
     if trainer.stepper is not None:
-        meta["step"] = trainer.stepper.to_meta()
+        from ltlaux.learning.step_checkpoint import source_meta
+
+        meta["step"] = source_meta(trainer.stepper)
     write_checkpoint(path, arrays, meta)
 
 
@@ -149,12 +151,12 @@ def _step_fields(env: Any, path: str | os.PathLike[str], meta: dict[str, Any], b
     repeatable, and it differs from the uninterrupted one from the resume on.
     """
     from ltlaux.learning.sources import time_limit
-    from ltlaux.learning.stepping import StepSource
+    from ltlaux.learning.step_checkpoint import restore_source
     from ltlaux.learning.tasks import automaton_of, task_formula
 
     episodes = int(state[3])
     seed = int(np.random.default_rng([int(meta["seed"]), episodes]).integers(2**31))
-    source = StepSource.restore(env, meta["step"], list(bank.letters), labeller, seed=seed, where=str(path))
+    source = restore_source(env, meta["step"], list(bank.letters), labeller, seed=seed, where=str(path))
     try:
         dfas = [automaton_of(task_formula(t)) for t in bank.tasks]
     except Exception as exc:  # noqa: BLE001 - a reward machine's text is not a formula
