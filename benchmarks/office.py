@@ -34,6 +34,9 @@ excluded).
   optima of the task it defines (BFS with ``automata.load_reward_machine(...,
   fall_off="reward_machines")`` over its RM files).
 
+The runners, the driver of reward_machines' code and the table rows are
+``benchmarks/_peer.py``, shared with ``benchmarks/craft.py``.
+
     python benchmarks/office.py [--steps N] [--seeds K] [--eval-every E] [--rm-repo PATH] [--json]
 """
 
