@@ -179,3 +179,10 @@ def test_the_learner_reads_the_craft_world_and_its_optima(tmp_path) -> None:
 def test_task_numbers_are_checked(bad) -> None:
     with pytest.raises(ConfigError, match=re.escape(f"expected a Craft task number 1..10, got {bad!r}")):
         craft_rm_path(bad)
+
+
+def test_docs_table_shows_these_formulas_and_optima() -> None:
+    doc = (Path(__file__).resolve().parents[2] / "docs" / "homegrid.md").read_text()
+    rows = re.findall(r"^\| t(\d+) [^|`]*(?:`[^`]*`[^|`]*)*\| `(.+)` \| (\d+) \|$", doc, flags=re.M)
+    craft = {int(k): (f.replace("\\|", "|"), int(n)) for k, f, n in rows if int(k) <= 10 and "F (" in f}
+    assert craft == {k + 1: (CRAFT_FORMULAS[k], CRAFT_OPTIMAL_STEPS[CRAFT_MAP][k]) for k in range(10)}
