@@ -34,9 +34,10 @@ benchmark uses by default. The maps are not shipped here (``homegrid.craft``).
 from __future__ import annotations
 
 from collections import deque
-from collections.abc import Iterable, Sequence
+from collections.abc import Iterable, Mapping, Sequence
 from importlib import resources
 from pathlib import Path
+from types import MappingProxyType
 from typing import Protocol
 
 import automata
@@ -62,8 +63,8 @@ CRAFT_LETTERS: tuple[frozenset[str], ...] = (frozenset(),) + tuple(frozenset(x) 
 #: The map reward_machines' Craft experiments start with (``Craft-M1-v0``, ``map_1.txt``).
 CRAFT_MAP = 1
 #: Per map index 0..10: fewest steps from the start to each task's reward, t1..t10
-#: (BFS over world x automaton, the same for the formulas and the RM files).
-CRAFT_OPTIMAL_STEPS: dict[int, tuple[int, ...]] = {
+#: (BFS over world x automaton, the same for the formulas and the RM files). Read-only.
+CRAFT_OPTIMAL_STEPS: Mapping[int, tuple[int, ...]] = MappingProxyType({
     0: (42, 40, 29, 30, 31, 52, 48, 40, 38, 68),
     1: (30, 11, 24, 22, 37, 53, 46, 33, 61, 55),
     2: (32, 26, 19, 30, 43, 41, 46, 34, 73, 54),
@@ -75,7 +76,7 @@ CRAFT_OPTIMAL_STEPS: dict[int, tuple[int, ...]] = {
     8: (25, 39, 24, 31, 58, 50, 59, 40, 70, 85),
     9: (22, 31, 23, 18, 37, 43, 52, 31, 51, 83),
     10: (32, 14, 26, 16, 36, 47, 44, 24, 61, 55),
-}
+})
 
 
 class StepMachine(Protocol):
