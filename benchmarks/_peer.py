@@ -36,6 +36,7 @@ from typing import Any, Callable
 import numpy as np
 
 import ltlaux.learning as L
+from ltlaux import jsonio
 
 DEFAULT_RM_REPO = "/work/.mirror/RodrigoToroIcarte+reward_machines/repo"
 
@@ -356,24 +357,15 @@ def ratio_line(learners: dict[str, Any], crm: str) -> list[str]:
     return [f"ltlaux / reward_machines CRM steps/s (medians, this run): {a / b:,.0f}x"] if a and b else []
 
 
-def strict(obj: Any) -> Any:
-    """``obj`` with non-finite floats as ``None`` (strict JSON).
-
-    >>> strict({"a": [float("nan"), 1.0]})
-    {'a': [None, 1.0]}
-    """
-    if isinstance(obj, float) and not math.isfinite(obj):
-        return None
-    if isinstance(obj, dict):
-        return {k: strict(v) for k, v in obj.items()}
-    if isinstance(obj, (list, tuple)):
-        return [strict(v) for v in obj]
-    return obj
-
-
 def dump_json(results: dict[str, Any]) -> str:
-    """The results as strict JSON (indent 2)."""
-    return json.dumps(strict(results), indent=2, allow_nan=False)
+    """The results as strict JSON (indent 2; non-finite -> null), through ``ltlaux.jsonio``.
+
+    >>> print(dump_json({"a": float("nan")}))
+    {
+      "a": null
+    }
+    """
+    return jsonio.dumps(results, indent=2)
 
 
 def without_curves(runs: dict[str, list[dict[str, Any]]]) -> dict[str, list[dict[str, Any]]]:
