@@ -27,11 +27,11 @@ is ``benchmarks/_peer.py``, shared with ``benchmarks/office.py``:
   (``tests/ltlaux/test_craft.py``); the benchmark checks that the BFS optima of its RM files
   under its fall-off rule are the intended ones.
 
-Budget: reward_machines runs 2,000,000 steps per map. Its CRM runs at about 1,300 steps/s
-on this 2-core machine with ten tasks (50 machine states updated per step), about 13
+Budget: reward_machines runs 2,000,000 steps per map. Its CRM runs at about 1,200 steps/s
+on this 2-core machine with ten tasks (40 machine states updated per step), about 14
 minutes per 1,000,000 steps, so the default is 1,000,000 steps (ltlaux's every task stays
 optimal from at most 840,000 steps in 5 seeds at reward_machines' 2,000,000), 5 seeds for
-ltlaux and 3 for reward_machines' CRM (``--crm-seeds``, ``--crm-steps``), about 40 minutes.
+ltlaux and 3 for reward_machines' CRM (``--crm-seeds``, ``--crm-steps``), 42 minutes here.
 ``--fast`` is a smoke run (200,000 steps x 1 seed for ltlaux, 10,000 x 1 for CRM).
 
     python benchmarks/craft.py [--map N] [--steps N] [--seeds K] [--crm-steps N] [--crm-seeds K]
