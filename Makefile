@@ -33,7 +33,7 @@ demo: $(STAMP)
 	$(VENV)/bin/ltlaux demo
 
 bench: $(STAMP)
-	for b in benchmarks/*.py; do $(PY) $$b || exit 1; done
+	for b in benchmarks/[!_]*.py; do $(PY) $$b || exit 1; done
 
 clean:
 	rm -rf $(VENV) build *.egg-info .hypothesis
