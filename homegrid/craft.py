@@ -29,7 +29,7 @@ from typing import Any
 
 from homegrid.env import HomeGridEnv
 from homegrid.errors import MapError
-from homegrid.world import House, load_map_text
+from homegrid.world import House, load_map_text, read_text_file
 
 #: Episode length of reward_machines' ``Craft-M*-v0``.
 MAX_EPISODE_STEPS = 1000
@@ -106,13 +106,7 @@ def load_craft_house(path: str | Path) -> House:
     ...
     homegrid.errors.MapError: expected a readable file, got No such file or directory at /nonexistent/map_0.txt:1:1
     """
-    try:
-        text = Path(path).read_text(encoding="utf-8-sig")
-    except OSError as exc:
-        raise MapError(f"expected a readable file, got {exc.strerror or exc} at {path}:1:1") from None
-    except UnicodeDecodeError:
-        raise MapError(f"expected UTF-8 text, got undecodable bytes at {path}:1:1") from None
-    return craft_house(text, source=str(path))
+    return craft_house(read_text_file(path), source=str(path))
 
 
 class CraftWorldEnv(HomeGridEnv):

@@ -415,16 +415,25 @@ def default_objects_path() -> Path:
     return Path(str(resources.files("homegrid") / "data" / "house_objects.toml"))
 
 
+def read_text_file(path: str | Path) -> str:
+    """A map or objects file's text (UTF-8, a byte-order mark dropped); a ``MapError`` names the path.
+
+    >>> read_text_file("/nonexistent/map.txt")
+    Traceback (most recent call last):
+    ...
+    homegrid.errors.MapError: expected a readable file, got No such file or directory at /nonexistent/map.txt:1:1
+    """
+    try:
+        return Path(path).read_text(encoding="utf-8-sig")  # -sig: drop a byte-order mark
+    except OSError as exc:
+        raise MapError(f"expected a readable file, got {exc.strerror or exc} at {path}:1:1") from None
+    except UnicodeDecodeError:
+        raise MapError(f"expected UTF-8 text, got undecodable bytes at {path}:1:1") from None
+
+
 @functools.lru_cache(maxsize=16)
 def _load_files(map_path: str, objects_path: str, stamp: tuple[float, float]) -> House:
-    def read(path: str) -> str:
-        try:
-            return Path(path).read_text(encoding="utf-8-sig")  # -sig: drop a byte-order mark
-        except OSError as exc:
-            raise MapError(f"expected a readable file, got {exc.strerror or exc} at {path}:1:1") from None
-        except UnicodeDecodeError:
-            raise MapError(f"expected UTF-8 text, got undecodable bytes at {path}:1:1") from None
-    return load_map_text(read(map_path), read(objects_path), map_source=map_path,
+    return load_map_text(read_text_file(map_path), read_text_file(objects_path), map_source=map_path,
                          objects_source=objects_path)
 
 
@@ -460,6 +469,6 @@ def copy_house(house: House) -> House:
     return House(world, house.catalogue, house.zone_decl)
 
 
-__all__ = ["World", "House", "bfs_distances", "build_house", "load_map_text", "load_house",
+__all__ = ["World", "House", "bfs_distances", "build_house", "load_map_text", "load_house", "read_text_file",
            "copy_house", "default_map_path", "default_objects_path", "ACTION_NAMES", "MOVES",
            "UP", "RIGHT", "DOWN", "LEFT"]

@@ -248,8 +248,12 @@ def resolve_context(
     explore_steps: int = DEFAULT_EXPLORE_STEPS,
     weight: float = HYBRID_WEIGHT,
     labeller: Labeller | None = None,
+    experience: Experience | None = None,
 ) -> Context:
     """A context object from a name (or the object itself).
+
+    ``experience``: an exploration already made (:func:`ltlaux.experience.explore`), used by
+    ``"experience"`` and ``"hybrid"`` instead of exploring ``env`` again.
 
     ``None`` is the default context: ``"hybrid"`` when an ``env`` is given (the best on
     the context benchmark, docs/context.md), otherwise ``source`` (default the
@@ -275,9 +279,10 @@ def resolve_context(
                 raise ConfigError(f"expected either context={context!r} or source=, got both")
             return SemanticContext(source if context == "descriptions" else context, encoder)
         if context in ("experience", "hybrid"):
-            if env is None:
+            if env is None and experience is None:
                 raise ConfigError(f"expected an environment (env=...) for context {context!r}, got none")
-            exp = ExperienceContext(env, explore_steps=explore_steps, seed=seed, labeller=labeller)
+            exp = ExperienceContext(env, explore_steps=explore_steps, seed=seed, labeller=labeller,
+                                    experience=experience)
             if context == "experience":
                 return exp
             return HybridContext(SemanticContext(source, encoder), exp, weight=weight)

@@ -5,14 +5,14 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ltlaux.commands.experiment import add_paper_arguments, config_from_args, run_and_report
+from ltlaux.commands.experiment import add_paper_arguments, run_and_report
 
 __all__ = ["register"]
 
 
 def _run(args: argparse.Namespace) -> int:
     args.fast = True
-    return run_and_report(args, config_from_args(args))
+    return run_and_report(args)
 
 
 def register(subparsers: Any) -> None:

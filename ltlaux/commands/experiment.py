@@ -121,8 +121,11 @@ def config_from_args(args: argparse.Namespace) -> Any:
     return base.with_changes(**changes)
 
 
-def run_and_report(args: argparse.Namespace, cfg: Any) -> int:
-    """Run the sweep, write its outputs and print the summary (or JSON); return the exit code.
+def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
+    """Check the flags, run the sweep, write its outputs and print the summary (or JSON); return the exit code.
+
+    ``cfg`` defaults to :func:`config_from_args` of ``args``, built after the flags' own
+    checks (so their messages come first).
 
     >>> import tempfile, contextlib, io
     >>> from ltlaux.experiments.paper import PaperConfig
@@ -139,6 +142,8 @@ def run_and_report(args: argparse.Namespace, cfg: Any) -> int:
     from ltlaux.experiments.report import finite_json, format_summary, write_outputs
 
     check_arguments(args)
+    if cfg is None:
+        cfg = config_from_args(args)
     if args.no_progress or args.json:
         quiet_libraries()
     backend = "dask" if args.dask else ("serial" if args.serial else "joblib")
@@ -242,8 +247,7 @@ def _check_scheduler(address: str, timeout: float = 3.0) -> None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    check_arguments(args)                # the flags' own messages, before the configuration's
-    return run_and_report(args, config_from_args(args))
+    return run_and_report(args)
 
 
 def parse_values(text: str, kind: type, option: str) -> tuple[Any, ...]:

@@ -150,8 +150,9 @@ def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[An
     context: Any = None
     if catalogue is None and (args.aux_from_generate or args.aux_random):
         from ltlaux.context import ExperienceContext
+        from ltlaux.experience import DEFAULT_EXPLORE_STEPS
 
-        steps = getattr(args, "explore_steps", None) or 10_000
+        steps = getattr(args, "explore_steps", None) or DEFAULT_EXPLORE_STEPS
         catalogue, experience = discover_catalogue(env, target, steps, seed=args.seed or 0, labeller=labeller)
         context = ExperienceContext(experience=experience, labeller=labeller)
     if args.aux_from_generate:

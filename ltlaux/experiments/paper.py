@@ -307,17 +307,12 @@ def _generation_kwargs(cfg: PaperConfig, env: Any = None, seed: int = 0, encoder
     if cfg.context in ("names", "masked"):
         kwargs["context"] = cfg.context
     elif cfg.context in ("experience", "hybrid"):
-        from ltlaux.context import ExperienceContext, HybridContext, SemanticContext, resolve_context
+        from ltlaux.context import resolve_context
 
-        if experience is not None:
-            exp = ExperienceContext(env, explore_steps=cfg.explore_steps, seed=seed,
-                                    labeller=cfg.labeller_function(), experience=experience)
-            kwargs["context"] = exp if cfg.context == "experience" else HybridContext(
-                SemanticContext("names", encoder), exp)
-        else:
-            kwargs["context"] = resolve_context(cfg.context, env=env if env is not None else cfg.make_env(),
-                                                seed=seed, encoder=encoder, explore_steps=cfg.explore_steps,
-                                                labeller=cfg.labeller_function())
+        kwargs["context"] = resolve_context(cfg.context, env=env if env is not None else cfg.make_env(),
+                                            seed=seed, encoder=encoder, explore_steps=cfg.explore_steps,
+                                            labeller=cfg.labeller_function(), experience=experience,
+                                            source="names" if experience is not None else None)
     return kwargs
 
 

@@ -164,8 +164,7 @@ def _step_fields(env: Any, path: str | os.PathLike[str], meta: dict[str, Any], b
             raise CheckpointError(f"expected the tasks' formulas to rebuild their automata, got {type(exc).__name__}: "
                                   f"{exc} in {path}") from None
         dfas = []                                 # every letter is in the bank already: no growth needs them
-    source.attach(dfas, bank)
-    source.q_init = float(TrainConfig.from_dict(meta["config"]).q_init)   # attach reads it off a fresh bank
+    source.attach(dfas, bank, TrainConfig.from_dict(meta["config"]).q_init)
     return {"stepper": source, "time_limit": time_limit(env), "automata": tuple(dfas) or None}
 
 

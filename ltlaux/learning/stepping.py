@@ -171,11 +171,11 @@ class StepSource:
             props.update(mine)
         return cls(env, labeller, None if props is None else tuple(sorted(props)), seed)
 
-    def attach(self, dfas: list[Any], bank: PolicyBank) -> None:
-        """Remember the automata (to grow the bank) and the bank's tasks."""
+    def attach(self, dfas: list[Any], bank: PolicyBank, q_init: float) -> None:
+        """Remember the automata and ``q_init`` (to grow the bank) and the bank's tasks."""
         self.dfas = dfas
         self.tasks = bank.tasks
-        self.q_init = float(bank.q_cells.flat[0]) if bank.q_cells.size else 0.0
+        self.q_init = float(q_init)
 
     def optimum(self, bank: PolicyBank) -> Optimum:
         """Unknown on this route: ``-1`` steps and value 0 (normalised returns are ``nan``)."""

@@ -185,7 +185,7 @@ class Trainer:
         if stepper is None:
             bank.fingerprint = dynamics_fingerprint(world)
         else:
-            stepper.attach(dfas, bank)
+            stepper.attach(dfas, bank, config.q_init)
         warm = 0
         if warm_start is not None:
             warm = persistence.warm_start(bank, warm_start)
@@ -318,10 +318,10 @@ class Trainer:
         self.advance(self.config.steps, progress, checkpoint_path, checkpoint_every)
         seconds = time.perf_counter() - began
         if self.stepper is not None and self.step > 0:
-            self._warn_unseen()
+            self._warn_without_propositions()
         return self.result(seconds)
 
-    def _warn_unseen(self) -> None:
+    def _warn_without_propositions(self) -> None:
         """Warn when the default labeller found no ``info["propositions"]`` at any step: every label was empty."""
         if self.stepper.without_propositions():
             import warnings

@@ -6,11 +6,9 @@ from __future__ import annotations
 import os
 import re
 import subprocess
-from collections import deque
 from itertools import product
 from pathlib import Path
 
-import numpy as np
 import pytest
 
 import automata
@@ -27,6 +25,7 @@ from ltlaux.craft import (
     first_disagreement,
 )
 from ltlaux.errors import ConfigError
+from tests.ltlaux.product_bfs import product_bfs
 
 RM_REPO = Path(os.environ.get("LTLAUX_RM_REPO", "/work/.mirror/RodrigoToroIcarte+reward_machines/repo"))
 
@@ -43,31 +42,6 @@ def craft_world(index: int):
     if text is None:
         pytest.skip("reward_machines' snapshot is not on this machine (set LTLAUX_RM_REPO)")
     return craft_house(text, source=f"map_{index}.txt").world
-
-
-def product_bfs(w, rm) -> int:
-    """Fewest steps from the start to a rewarded transition, over cells x automaton states
-    (the automaton reads the start cell's label first)."""
-    delta, reward, done = rm.tables(w.letters)
-    label = np.asarray(w.label_id)
-    q0 = int(delta[rm.initial, label[w.start]])
-    assert not done[rm.initial, label[w.start]]
-    seen = {(int(w.start), q0)}
-    queue = deque([(int(w.start), q0, 0)])
-    while queue:
-        s, q, d = queue.popleft()
-        for a in range(w.next_cell.shape[1]):
-            t = int(w.next_cell[s, a])
-            ell = int(label[t])
-            if reward[q, ell] > 0:
-                return d + 1
-            if done[q, ell]:
-                continue
-            nxt = (t, int(delta[q, ell]))
-            if nxt not in seen:
-                seen.add(nxt)
-                queue.append((*nxt, d + 1))
-    return -1
 
 
 @pytest.mark.parametrize("task", range(10))

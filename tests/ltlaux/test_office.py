@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import re
-from collections import deque
 
 import gymnasium as gym
 import numpy as np
@@ -13,6 +12,7 @@ import automata
 import homegrid  # noqa: F401  (registers OfficeWorld-v0)
 
 from automata import RewardMachineError, load_reward_machine, parse_reward_machine
+from tests.ltlaux.product_bfs import product_bfs
 from ltlaux.office import OFFICE_FORMULAS, OFFICE_OPTIMAL_STEPS, office_reward_machine, office_rm_path
 
 
@@ -20,44 +20,18 @@ def world():
     return gym.make("OfficeWorld-v0").unwrapped.world
 
 
-def product_bfs(w, delta, reward, done, initial) -> int:
-    """Fewest steps from the start to a rewarded transition, over cells x automaton states.
-    The automaton reads the start cell's label first (the trace starts with it)."""
-    label = np.asarray(w.label_id)
-    q0 = int(delta[initial, label[w.start]])
-    assert not done[initial, label[w.start]]
-    seen = {(int(w.start), q0)}
-    queue = deque([(int(w.start), q0, 0)])
-    while queue:
-        s, q, d = queue.popleft()
-        for a in range(w.next_cell.shape[1]):
-            t = int(w.next_cell[s, a])
-            ell = int(label[t])
-            if reward[q, ell] > 0:
-                return d + 1
-            if done[q, ell]:
-                continue
-            nxt = (t, int(delta[q, ell]))
-            if nxt not in seen:
-                seen.add(nxt)
-                queue.append((*nxt, d + 1))
-    return -1
-
-
 @pytest.mark.parametrize("task", range(4))
 def test_bfs_optima_of_the_ltl_tasks(task: int) -> None:
     w = world()
     rm = automata.reward_machine(OFFICE_FORMULAS[task])
-    delta, reward, done = rm.tables(w.letters)
-    assert product_bfs(w, delta, reward, done, rm.initial) == OFFICE_OPTIMAL_STEPS[task] == (15, 29, 29, 30)[task]
+    assert product_bfs(w, rm) == OFFICE_OPTIMAL_STEPS[task] == (15, 29, 29, 30)[task]
 
 
 @pytest.mark.parametrize("task", range(4))
 def test_bfs_optima_of_reward_machines_rm_files(task: int) -> None:
     w = world()
     rm = office_reward_machine(task + 1)
-    delta, reward, done = rm.tables(w.letters)
-    assert product_bfs(w, delta, reward, done, rm.initial) == OFFICE_OPTIMAL_STEPS[task]
+    assert product_bfs(w, rm) == OFFICE_OPTIMAL_STEPS[task]
 
 
 @pytest.mark.parametrize("task", range(4))
@@ -113,5 +87,5 @@ def test_under_reward_machines_fall_off_the_optima_are_11_23_23_25() -> None:
     got = []
     for k in range(1, 5):
         rm = load_reward_machine(office_rm_path(k), fall_off="reward_machines")
-        got.append(product_bfs(w, *rm.tables(w.letters), rm.initial))
+        got.append(product_bfs(w, rm))
     assert got == [11, 23, 23, 25]
