@@ -43,6 +43,6 @@ def _learning_examples(doctest_namespace: dict) -> None:
     import numpy as np
 
     from ltlaux.learning import TrainConfig, train
-    from ltlaux.learning.examples import line_world
+    from ltlaux.envs.examples import line_world
 
     doctest_namespace.update(np=np, line_world=line_world, train=train, TrainConfig=TrainConfig)

@@ -9,7 +9,8 @@ learning. A *letter* is the set of propositions true at one step.
 True
 """
 
-from automata.dfa import DFA, cache_size, clear_cache, compile_dfa
+from automata.compiler import cache_size, clear_cache, compile_dfa
+from automata.dfa import DFA
 from automata.errors import (
     AutomataError,
     AutomatonLimitError,

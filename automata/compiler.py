@@ -110,7 +110,7 @@ def compile_dfa(
             )
         delta, acc, parent, parent_letter = construct.build(formula, props, intermediate, timeout, start, route)
         construct.check_states(delta.shape[0], max_states, "the minimal DFA")
-        dfa = DFA(formula, props, delta, acc, parent, parent_letter)
+        dfa = DFA(formula, props, delta, acc, parent, parent_letter, compile_dfa)
         cache.put(key, dfa)
     cache.remember(key, key)
     if spelling is not None:

@@ -1,6 +1,6 @@
 """The DFA of an LTLf formula: a complete, minimal, canonically numbered table with queries.
 
-:func:`compile_dfa` (in :mod:`automata.compiler`, re-exported here) builds it. Route: ``spot.from_ltlf`` -> ``spot.translate`` -> a finite automaton (by default our
+:func:`~automata.compiler.compile_dfa` builds it. Route: ``spot.from_ltlf`` -> ``spot.translate`` -> a finite automaton (by default our
 own reading of which states accept an ``!alive`` continuation; ``route="to_finite"``
 uses ``spot.to_finite`` instead, and a differential test checks that both agree), then
 a dense table over the ``2**n`` letters of the formula's ``n`` propositions (letter
@@ -18,7 +18,7 @@ accepting iff ``accepts_empty(formula)`` (only relevant for formulas such as ``G
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 import spot
@@ -33,6 +33,7 @@ from automata.syntax import to_text
 class DFA:
     """A complete minimal DFA of an LTLf formula, over the letters of its propositions.
 
+    >>> from automata import compile_dfa
     >>> dfa = compile_dfa("F(kitchen_cabinet & F fridge)")
     >>> dfa.num_states, dfa.propositions
     (3, ('fridge', 'kitchen_cabinet'))
@@ -45,7 +46,7 @@ class DFA:
 
     __slots__ = (
         "formula", "propositions", "delta", "accepting", "dead", "initial",
-        "_index", "_parent", "_parent_letter", "_residuals", "_keys",
+        "_index", "_parent", "_parent_letter", "_residuals", "_keys", "_compile",
     )
 
     def __init__(
@@ -56,7 +57,12 @@ class DFA:
         accepting: np.ndarray,
         parent: np.ndarray,
         parent_letter: np.ndarray,
+        compile: Callable[[spot.formula], DFA] | None = None,
     ) -> None:
+        #: ``compile``: the compiler that built this DFA (``automata.compiler.compile_dfa``),
+        #: used by :meth:`residual` to check a simplified residual; without one residuals
+        #: are not simplified. (Passed in, so that this module does not import the compiler.)
+        self._compile = compile
         self.formula = formula
         self.propositions = propositions
         self.delta = delta
@@ -75,7 +81,7 @@ class DFA:
         return (
             DFA,
             (self.formula, self.propositions, np.array(self.delta), np.array(self.accepting),
-             self._parent, self._parent_letter),
+             self._parent, self._parent_letter, self._compile),
         )
 
     # ---- basic queries -----------------------------------------------------------------
@@ -93,6 +99,7 @@ class DFA:
     def letter_index(self, letter: Iterable[str] | str) -> int:
         """Column of a letter in :attr:`delta`; names outside :attr:`propositions` are ignored.
 
+        >>> from automata import compile_dfa
         >>> compile_dfa("a U b").letter_index({"b", "zzz"})
         2
         """
@@ -106,6 +113,7 @@ class DFA:
     def letter(self, index: int) -> frozenset[str]:
         """The letter (set of true propositions) of a column index.
 
+        >>> from automata import compile_dfa
         >>> sorted(compile_dfa("a U b").letter(3))
         ['a', 'b']
         """
@@ -121,6 +129,7 @@ class DFA:
     def step(self, q: int, letter: Iterable[str] | str) -> int:
         """The successor of state ``q`` on ``letter`` (an iterable of true propositions).
 
+        >>> from automata import compile_dfa
         >>> dfa = compile_dfa("F a")
         >>> dfa.step(dfa.initial, {"a"}) != dfa.initial
         True
@@ -130,6 +139,7 @@ class DFA:
     def run(self, trace: Iterable[Iterable[str] | str], q: int | None = None) -> int:
         """The state reached from ``q`` (default: initial) after the whole trace.
 
+        >>> from automata import compile_dfa
         >>> dfa = compile_dfa("F(a & F b)")
         >>> dfa.is_accepting(dfa.run([{"a"}, {"b"}]))
         True
@@ -142,6 +152,7 @@ class DFA:
     def accepts(self, trace: Sequence[Iterable[str] | str]) -> bool:
         """Does the non-empty finite trace satisfy the formula?
 
+        >>> from automata import compile_dfa
         >>> compile_dfa("X[!] a").accepts([set()]), compile_dfa("X a").accepts([set()])
         (False, True)
         """
@@ -156,6 +167,7 @@ class DFA:
     def accepting_sinks(self) -> tuple[int, ...]:
         """Accepting states that no letter leaves: the task is satisfied whatever comes next.
 
+        >>> from automata import compile_dfa
         >>> compile_dfa("F(a & X[!] b)").accepting_sinks()
         (2,)
         """
@@ -174,6 +186,7 @@ class DFA:
         co-safe tasks. The initial state counts only if a letter leads back to it (its own
         acceptance is that of the empty trace, which no episode has).
 
+        >>> from automata import compile_dfa
         >>> compile_dfa("F(a & X b)").nonsink_accepting(), compile_dfa("F(a & X[!] b)").nonsink_accepting()
         ((1,), ())
         """
@@ -194,6 +207,7 @@ class DFA:
     def is_dead(self, q: int) -> bool:
         """Is no accepting state reachable from ``q`` (itself included)?
 
+        >>> from automata import compile_dfa
         >>> dfa = compile_dfa("a U b")
         >>> dfa.is_dead(dfa.step(dfa.initial, set()))
         True
@@ -203,6 +217,7 @@ class DFA:
     def table(self, letters: Sequence[Iterable[str] | str]) -> np.ndarray:
         """Dense transition table ``T[q, j] = step(q, letters[j])``, int32 (num_states, len(letters)).
 
+        >>> from automata import compile_dfa
         >>> compile_dfa("F a").table([set(), {"a"}]).tolist()
         [[0, 1], [1, 1]]
         """
@@ -214,6 +229,7 @@ class DFA:
     def shortest_trace(self, q: int) -> list[frozenset[str]]:
         """The canonical shortest trace from the initial state to ``q`` (BFS tree).
 
+        >>> from automata import compile_dfa
         >>> [sorted(x) for x in compile_dfa("F(a & F b)").shortest_trace(2)]
         [['a', 'b']]
         """
@@ -234,6 +250,7 @@ class DFA:
         formula, replaced by Spot's simplification of it when that is verified to have
         the same language (same :meth:`residual_key`).
 
+        >>> from automata import compile_dfa
         >>> dfa = compile_dfa("F(a & F b)")
         >>> [str(dfa.residual(q)) for q in range(dfa.num_states)]
         ['F(a & Fb)', 'Fb', '1']
@@ -249,9 +266,9 @@ class DFA:
         else:
             result = progress_trace(self.formula, self.shortest_trace(state))
             simpler = result.simplify()
-            if simpler != result and simpler.size() < result.size():
+            if simpler != result and simpler.size() < result.size() and self._compile is not None:
                 try:
-                    other = compile_dfa(simpler)
+                    other = self._compile(simpler)
                 except AutomatonLimitError:  # pragma: no cover - a simpler formula is smaller
                     other = None
                 if other is not None and other.residual_key(other.initial) == self.residual_key(state):
@@ -266,6 +283,7 @@ class DFA:
         propositions that language depends on, so it can be compared across tasks with
         different propositions.
 
+        >>> from automata import compile_dfa
         >>> a, b = compile_dfa("F(a & F b)"), compile_dfa("F(c & F b)")
         >>> a.residual_key(a.step(0, {"a"})) == b.residual_key(b.step(0, {"c"}))
         True
@@ -316,6 +334,7 @@ class DFA:
         line is only the carrier of that mark (there is no ``acc-name: Buchi``), and Spot
         reads the text back (``spot.automaton``).
 
+        >>> from automata import compile_dfa
         >>> lines = compile_dfa("F a").to_hoa().splitlines()
         >>> lines[1], lines[2]
         ('name: "DFA over finite words: F a"', 'States: 2')
@@ -339,6 +358,7 @@ class DFA:
     def to_dot(self) -> str:
         """GraphViz text of the DFA over finite words (accepting states drawn as double circles).
 
+        >>> from automata import compile_dfa
         >>> text = compile_dfa("F a").to_dot()
         >>> text.startswith("digraph"), "DFA over finite words: F a" in text, "doublecircle" in text
         (True, True, True)
@@ -371,6 +391,7 @@ class DFA:
     def to_dict(self, residuals: bool = True) -> dict:
         """A JSON-ready description of the DFA.
 
+        >>> from automata import compile_dfa
         >>> compile_dfa("F a").to_dict()["num_states"]
         2
         """
@@ -400,33 +421,35 @@ class DFA:
 # The construction lives in its own modules; its names stay importable from here (compile_dfa is
 # also what the doctests above and DFA.residual use). automata/__init__ imports this module first,
 # so automata.compiler always finds DFA already defined.
-from automata.cache import DEFAULT_CACHE_SIZE
-from automata.compiler import (
-    DEFAULT_MAX_PROPOSITIONS,
-    DEFAULT_MAX_STATES,
-    DEFAULT_TIMEOUT,
-    cache_size,
-    clear_cache,
-    compile_dfa,
-)
-from automata.translate import (  # noqa: F401  (the old import path of these names)
-    ALIVE,
-    GUARD_PROPOSITIONS,
-    GUARD_SIZE,
-    ROUTES,
-    TO_FINITE_OPTIONS,
-    TRANSLATE_OPTIONS,
-)
-from automata.translate import translate as _translate  # noqa: F401  (benchmarks/compile.py)
+__all__ = ["DFA"]
 
-__all__ = [
-    "DEFAULT_MAX_PROPOSITIONS",
-    "DEFAULT_MAX_STATES",
-    "DEFAULT_TIMEOUT",
-    "DEFAULT_CACHE_SIZE",
-    "DFA",
-    "TRANSLATE_OPTIONS",
-    "cache_size",
-    "clear_cache",
-    "compile_dfa",
-]
+#: Names that moved out of this module (their home is ``automata.compiler`` or
+#: ``automata.translate``); ``automata.dfa.<name>`` still works for one release and warns.
+_MOVED = {name: "automata.compiler" for name in ("DEFAULT_MAX_PROPOSITIONS", "DEFAULT_MAX_STATES", "DEFAULT_TIMEOUT",
+                                                 "cache_size", "clear_cache", "compile_dfa")}
+_MOVED.update({name: "automata.translate" for name in ("ALIVE", "GUARD_PROPOSITIONS", "GUARD_SIZE", "ROUTES",
+                                                       "TO_FINITE_OPTIONS", "TRANSLATE_OPTIONS")})
+_MOVED["DEFAULT_CACHE_SIZE"] = "automata.cache"
+
+
+def __getattr__(name: str) -> object:
+    """``automata.dfa.compile_dfa`` and the other moved names, warned (PEP 562).
+
+    The modules they moved to are loaded by ``import automata`` before this module can be
+    reached, so they are read from ``sys.modules`` (this module imports neither of them).
+
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     from automata.dfa import compile_dfa
+    >>> compile_dfa.__module__, str(caught[0].message)
+    ('automata.compiler', 'automata.dfa.compile_dfa moved to automata.compiler.compile_dfa')
+    """
+    import sys
+    import warnings
+
+    home = _MOVED.get(name)
+    if home is None:
+        raise AttributeError(f"module 'automata.dfa' has no attribute {name!r}")
+    warnings.warn(f"automata.dfa.{name} moved to {home}.{name}", DeprecationWarning, stacklevel=2)
+    return getattr(sys.modules[home], name)

@@ -17,7 +17,8 @@ from typing import Any
 import numpy as np
 import spot
 
-from automata.dfa import DFA, compile_dfa
+from automata.compiler import compile_dfa
+from automata.dfa import DFA
 from automata.errors import OptionError
 from automata.progression import trace_letters
 

@@ -22,7 +22,8 @@ import time
 import numpy as np
 
 import automata
-from automata.dfa import _translate, clear_cache
+from automata.compiler import clear_cache
+from automata.translate import translate as _translate
 from automata.progression import clear_progression_cache
 from ltlaux.jsonio import dumps as strict_dumps  # noqa: E402  (strict JSON: non-finite -> null)
 

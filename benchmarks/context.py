@@ -42,11 +42,11 @@ import numpy as np  # noqa: E402
 
 import homegrid  # noqa: E402
 import ltlaux  # noqa: E402
-from ltlaux.clustering import cluster_objects  # noqa: E402
-from ltlaux.context import ExperienceContext, HybridContext, SemanticContext, zone_fidelity  # noqa: E402
+from ltlaux.generation.clustering import cluster_objects  # noqa: E402
+from ltlaux.generation.context import ExperienceContext, HybridContext, SemanticContext, zone_fidelity  # noqa: E402
 from ltlaux import jsonio  # noqa: E402
 from ltlaux.experiments.stats import welch  # noqa: E402
-from ltlaux.generate import sequence_formula  # noqa: E402
+from ltlaux.generation.baselines import sequence_formula  # noqa: E402
 
 SUITE = Path(homegrid.__file__).parent / "data" / "suite"
 FOOD = ("kitchen_cabinet", "cooking_pot", "seasoning", "fridge", "chicken", "stove")
@@ -121,7 +121,7 @@ _ENCODERS: dict = {}
 
 def encoder(model: str | None):
     """One encoder per model path for the whole run (None: the default MiniLM)."""
-    from ltlaux.embeddings import SentenceTransformerEncoder
+    from ltlaux.generation.embeddings import SentenceTransformerEncoder
 
     if model not in _ENCODERS:
         _ENCODERS[model] = SentenceTransformerEncoder(model=model, threads=1)
@@ -219,7 +219,7 @@ def run(args) -> dict:
                 sys.stdout.flush()
     return {"settings": {"seeds": seeds, "claim_seeds": claim_seeds, "steps": args.steps, "n": args.n,
                          "model": args.model or "all-MiniLM-L6-v2",
-                         "explore_steps": args.explore_steps, "hybrid_weight": ltlaux.context.HYBRID_WEIGHT, **cfg},
+                         "explore_steps": args.explore_steps, "hybrid_weight": ltlaux.generation.context.HYBRID_WEIGHT, **cfg},
             "rows": rows, "seconds": time.perf_counter() - t0}
 
 
@@ -306,7 +306,7 @@ def main(argv=None) -> int:
     ap.add_argument("--claim-seeds", type=int, default=5)
     ap.add_argument("--steps", type=int, default=400_000)
     ap.add_argument("--n", type=int, default=20)
-    ap.add_argument("--explore-steps", type=int, default=ltlaux.context.DEFAULT_EXPLORE_STEPS)
+    ap.add_argument("--explore-steps", type=int, default=ltlaux.generation.context.DEFAULT_EXPLORE_STEPS)
     ap.add_argument("--model", default=None, metavar="PATH",
                     help="a sentence-transformers model folder for the semantic contexts (default all-MiniLM-L6-v2)")
     args = ap.parse_args(argv)

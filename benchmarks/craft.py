@@ -1,6 +1,6 @@
 """The Craft world's ten tasks: ltlaux's learner beside reward_machines' CRM, in one run.
 
-Both learn the ten tasks of ``CraftWorld-v0`` (``ltlaux.craft``) on one of reward_machines'
+Both learn the ten tasks of ``CraftWorld-v0`` (``ltlaux.envs.craft_tasks``) on one of reward_machines'
 maps (``--map``, default 1: ``Craft-M1-v0``, the first map of its ``scripts/run_craft.sh``)
 from one stream of experience with reward_machines' Craft hyper-parameters (``run_craft.sh``
 passes ``--gamma=0.9``; ``rl_agents/qlearning/defaults.py``'s ``grid_environment`` gives
@@ -9,7 +9,7 @@ passes ``--gamma=0.9``; ``rl_agents/qlearning/defaults.py``'s ``grid_environment
 α 0.5, γ 0.9, q_init 2, every automaton state of every task updated at every step
 (counterfactual experience). Every ``--eval-every`` steps each task's greedy policy (ties:
 the lowest action) is rolled out from the start; it is *optimal* when it is rewarded in
-exactly the BFS optimum (``ltlaux.craft.CRAFT_OPTIMAL_STEPS``; map 1: 30/11/24/22/37/53/46/
+exactly the BFS optimum (``ltlaux.envs.craft_tasks.CRAFT_OPTIMAL_STEPS``; map 1: 30/11/24/22/37/53/46/
 33/61/55). The table gives, per task, the median over seeds of the first evaluation step
 from which the greedy policy stays optimal to the end of the run ("-" if it is not optimal
 at the end), and each learner's steps/s (evaluation time excluded). What runs each learner
@@ -24,7 +24,7 @@ is ``benchmarks/_peer.py``, shared with ``benchmarks/office.py``:
   Its code unchanged: Office's fall-off quirk (falling off a machine is rewarded like the
   state's terminal transition) cannot happen here, since every Craft cell holds at most
   one object and on such letters each of its Craft RM states has a transition
-  (``tests/ltlaux/test_craft.py``); the benchmark checks that the BFS optima of its RM files
+  (``tests/ltlaux/envs/test_craft_tasks.py``); the benchmark checks that the BFS optima of its RM files
   under its fall-off rule are the intended ones.
 
 Budget: reward_machines runs 2,000,000 steps per map. Its CRM runs at about 1,200 steps/s
@@ -52,7 +52,7 @@ import _peer  # noqa: E402  (benchmarks/_peer.py: what office.py and craft.py sh
 import automata  # noqa: E402
 import homegrid  # noqa: E402,F401  (registers CraftWorld-v0)
 from _peer import DEFAULT_RM_REPO, bfs_steps, summarise  # noqa: E402
-from ltlaux.craft import CRAFT_FORMULAS, CRAFT_MAP, CRAFT_OPTIMAL_STEPS, CRAFT_TASKS  # noqa: E402
+from ltlaux.envs.craft_tasks import CRAFT_FORMULAS, CRAFT_MAP, CRAFT_OPTIMAL_STEPS, CRAFT_TASKS  # noqa: E402
 
 CRM = "reward_machines CRM"
 HYPER = {"alpha": 0.5, "gamma": 0.9, "epsilon": 0.1, "q_init": 2.0, "horizon": 1000}

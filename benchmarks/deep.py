@@ -1,7 +1,7 @@
-"""The counterfactual deep learner (``ltlaux.deep``): correctness, the relabelling ablation, throughput.
+"""The counterfactual deep learner (``ltlaux.learning.deep``): correctness, the relabelling ablation, throughput.
 
 Part 1 -- correctness where tabular optima are known. The kitchen of the built-in house
-as its own HomeGrid map (``ltlaux.deep.envs.kitchen``: 14 objects, 99 floor cells,
+as its own HomeGrid map (``ltlaux.envs.examples.kitchen``: 14 objects, 99 floor cells,
 start in the middle; cell-index observations, one-hot features), a short target
 (``F(microwave & F toaster)``, 7 steps) and 20 TaskExplore auxiliary tasks
 (``ltlaux.generate_auxiliary_tasks(target, catalogue, n=20, seed=0)``). For every seed:
@@ -66,8 +66,8 @@ def deep_run(seed: int, relabel: str, args: argparse.Namespace) -> dict[str, Any
     """One deep run in the kitchen; curves of optimal tasks."""
     import torch
 
-    from ltlaux.deep import DeepConfig, train_deep
-    from ltlaux.deep.envs import kitchen
+    from ltlaux.learning.deep import DeepConfig, train_deep
+    from ltlaux.envs.examples import kitchen
 
     torch.set_num_threads(1)
     env = kitchen()
@@ -86,7 +86,7 @@ def tabular_run(seed: int, args: argparse.Namespace) -> dict[str, Any]:
     import warnings
 
     import ltlaux
-    from ltlaux.deep.envs import kitchen
+    from ltlaux.envs.examples import kitchen
 
     env = kitchen()
     aux = _aux(args.target, env, args.aux)
@@ -117,7 +117,7 @@ def throughput(args: argparse.Namespace) -> dict[str, Any]:
     import torch
 
     import homegrid
-    from ltlaux.deep import DeepConfig, DeepTrainer
+    from ltlaux.learning.deep import DeepConfig, DeepTrainer
 
     torch.set_num_threads(1)
     env = homegrid.make()
@@ -158,9 +158,9 @@ def relabel_costs(args: argparse.Namespace) -> dict[str, Any]:
     machine, build the observation with the state's one-hot, append one experience tuple),
     on the same recorded transitions, in this run."""
     import homegrid
-    from ltlaux.deep import StateSpace
-    from ltlaux.deep.features import features_for
-    from ltlaux.deep.replay import ReplayBuffer
+    from ltlaux.learning.deep import StateSpace
+    from ltlaux.learning.deep.features import features_for
+    from ltlaux.learning.deep.replay import ReplayBuffer
 
     env = homegrid.make(max_episode_steps=None)
     space = StateSpace.from_tasks([PAPER_TASK, *_aux(PAPER_TASK, env, 20)])

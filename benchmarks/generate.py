@@ -59,10 +59,11 @@ def measure(repeats: int, threads: int, encoder: str) -> dict[str, Any]:
     """Run every measurement once and return the report (seconds, ratios, shares)."""
     import automata
     import homegrid
-    from ltlaux.descriptions import describe
-    from ltlaux.embeddings import EmbeddingCache, HashingEncoder, SentenceTransformerEncoder
-    from ltlaux.generate import generate_auxiliary_tasks, random_swap_tasks
-    from ltlaux.template import TaskTemplate
+    from ltlaux.generation.descriptions import describe
+    from ltlaux.generation.embeddings import EmbeddingCache, HashingEncoder, SentenceTransformerEncoder
+    from ltlaux.generation.generate import generate_auxiliary_tasks
+    from ltlaux.generation.baselines import random_swap_tasks
+    from ltlaux.generation.template import TaskTemplate
 
     house = homegrid.make().unwrapped.catalogue
     texts = list(describe(house))

@@ -1,6 +1,6 @@
 """The Office world's four tasks: ltlaux's learner beside reward_machines' CRM, in one run.
 
-Both learn the four tasks of ``OfficeWorld-v0`` (``ltlaux.office``) from one stream of
+Both learn the four tasks of ``OfficeWorld-v0`` (``ltlaux.envs.office_tasks``) from one stream of
 experience with reward_machines' hyper-parameters: round-robin over the tasks by
 episode, epsilon-greedy (ε 0.1) on the current task, α 0.5, γ 0.9, q_init 2, 1,000-step
 episodes, every automaton state of every task updated at every step (counterfactual
@@ -54,7 +54,7 @@ import _peer  # noqa: E402  (benchmarks/_peer.py: what office.py and craft.py sh
 import automata  # noqa: E402
 import homegrid  # noqa: E402,F401  (registers OfficeWorld-v0)
 from _peer import DEFAULT_RM_REPO, bfs_steps, stays_optimal, summarise  # noqa: E402,F401
-from ltlaux.office import OFFICE_FORMULAS, OFFICE_OPTIMAL_STEPS  # noqa: E402
+from ltlaux.envs.office_tasks import OFFICE_FORMULAS, OFFICE_OPTIMAL_STEPS  # noqa: E402
 
 CRM_ZERO = "reward_machines CRM"
 CRM_PUBLISHED = "reward_machines CRM, as published"

@@ -63,7 +63,7 @@ def aux_tasks(env: Any, n: int, allow_fallback: bool = False) -> tuple[list[str]
     random sequential 6-object tasks are used and the source names the error.
     """
     catalogue = env.unwrapped.catalogue
-    from ltlaux.generate import generate_auxiliary_tasks
+    from ltlaux.generation.generate import generate_auxiliary_tasks
 
     try:
         tasks = generate_auxiliary_tasks(PAPER_TASK, catalogue, n=n, seed=0)

@@ -11,7 +11,7 @@ top, reward_machines' ``y`` counts up from the bottom (its "up" adds 1 to ``y``)
 ``rm_y == 8 - y``; :func:`to_rm_xy` and :func:`from_rm_xy` convert. Episodes are
 truncated after 1,000 steps, as reward_machines' ``Office-v0``.
 
-This module knows nothing of formulas: the four tasks are in ``ltlaux.office``.
+This module knows nothing of formulas: the four tasks are in ``ltlaux.envs.office_tasks``.
 
 >>> env = OfficeWorldEnv()
 >>> obs, info = env.reset(seed=0)

@@ -9,9 +9,13 @@
 4
 """
 
-from ltlaux.clustering import ObjectClusters, cluster_objects, plot_clusters
-from ltlaux.descriptions import DescriptionSource
-from ltlaux.embeddings import EmbeddingCache, Encoder, HashingEncoder, SentenceTransformerEncoder
+from ltlaux import _moved
+
+_moved.install()   # old import paths (ltlaux.generate, ltlaux.deep, ...) keep working and warn: ltlaux/_moved.py
+
+from ltlaux.generation.clustering import ObjectClusters, cluster_objects, plot_clusters
+from ltlaux.generation.descriptions import DescriptionSource
+from ltlaux.generation.embeddings import EmbeddingCache, Encoder, HashingEncoder, SentenceTransformerEncoder
 from ltlaux.errors import (
     CheckpointError,
     ConfigError,
@@ -19,15 +23,11 @@ from ltlaux.errors import (
     GenerationError,
     LtlauxError,
 )
-from ltlaux.generate import (
-    DEFAULT_C,
-    AuxTask,
-    format_formula,
-    generate_auxiliary_tasks,
-    random_sequential_tasks,
-    random_swap_tasks,
-)
-from ltlaux.labelling import Labeller, info_labeller
+from ltlaux.generation.ucb import DEFAULT_C
+from ltlaux.generation.tasks import AuxTask, format_formula
+from ltlaux.generation.generate import generate_auxiliary_tasks
+from ltlaux.generation.baselines import random_sequential_tasks, random_swap_tasks
+from ltlaux.envs.labelling import Labeller, info_labeller
 from ltlaux.learning import (
     EarlyAcceptanceWarning,
     LearningCurves,
@@ -42,8 +42,8 @@ from ltlaux.learning import (
     resume,
     train,
 )
-from ltlaux.template import TaskTemplate
-from ltlaux import wrappers  # noqa: E402  (ltlaux.wrappers.TaskWrapper: the product as a Gymnasium env)
+from ltlaux.generation.template import TaskTemplate
+from ltlaux.envs import wrappers  # ltlaux.wrappers.TaskWrapper: the product as a Gymnasium env
 
 __version__ = "0.1.0"
 

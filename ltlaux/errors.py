@@ -38,7 +38,7 @@ class LtlauxError(Exception):
 class ConfigError(LtlauxError, ValueError):
     """A configuration value is out of range or of the wrong kind.
 
-    >>> from ltlaux.descriptions import resolve_source
+    >>> from ltlaux.generation.descriptions import resolve_source
     >>> resolve_source("poems")
     Traceback (most recent call last):
     ...
@@ -60,7 +60,7 @@ class CheckpointError(LtlauxError):
 class EncoderError(LtlauxError):
     """An embedding model could not be loaded or produced unusable output.
 
-    >>> from ltlaux.embeddings import HashingEncoder
+    >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> HashingEncoder(dim=0)
     Traceback (most recent call last):
     ...
@@ -72,7 +72,7 @@ class GenerationError(LtlauxError, ValueError):
     """Auxiliary tasks could not be generated as asked (e.g. too few candidates).
 
     >>> from types import SimpleNamespace as O
-    >>> from ltlaux.generate import random_sequential_tasks
+    >>> from ltlaux.generation.baselines import random_sequential_tasks
     >>> pots = [O(name="pot", zone="kitchen", description="a pot"), O(name="pan", zone="kitchen", description="a pan")]
     >>> random_sequential_tasks(pots, 1, 5, seed=0)
     Traceback (most recent call last):

@@ -106,7 +106,7 @@ def missing_annotations(fn: Callable[..., Any]) -> list[str]:
 
 def test_the_walk_finds_the_public_api() -> None:
     names = dict(public_objects())
-    for expected in ("automata.compiler.compile_dfa", "homegrid.env.HomeGridEnv", "ltlaux.generate.generate_auxiliary_tasks",
+    for expected in ("automata.compiler.compile_dfa", "homegrid.env.HomeGridEnv", "ltlaux.generation.generate.generate_auxiliary_tasks",
                      "ltlaux.learning.train.train"):
         assert expected in names
     assert len(names) > 100

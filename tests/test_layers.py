@@ -145,7 +145,7 @@ def test_random_checker_accepts_generators(source: str) -> None:
 
 def test_text_checker_matches_whole_words() -> None:
     assert forbidden_words(">>> import random\n>>> np.random.seed(1)") == ["import random", "np.random.seed"]
-    assert forbidden_words("from ltlaux.generate import random_swap_tasks; rng.random()") == []
+    assert forbidden_words("from ltlaux.generation.generate import random_swap_tasks; rng.random()") == []
 
 
 def test_import_checker_sees_every_form() -> None:

@@ -1,7 +1,7 @@
 """``ltlaux clusters``: k-means clusters of the objects, names vs descriptions, scored against the zones.
 
 ``--masked`` adds the ablation in which every room word of the descriptions is masked
-(:func:`ltlaux.descriptions.mask_zones`); ``--seeds N`` also reports the adjusted Rand
+(:func:`ltlaux.generation.descriptions.mask_zones`); ``--seeds N`` also reports the adjusted Rand
 index over the k-means seeds ``seed .. seed+N-1`` (median and minimum).
 
 >>> import argparse
@@ -87,13 +87,13 @@ def run(args: argparse.Namespace) -> int:
     >>> print(err.getvalue().strip())
     ltlaux clusters: error: expected --pair objects of the catalogue, got 'nope'
     """
-    from ltlaux.clustering import cluster_objects, plot_clusters
+    from ltlaux.generation.clustering import cluster_objects, plot_clusters
 
     if args.seeds < 1:
         raise ConfigError(f"expected --seeds >= 1, got {args.seeds}")
     if args.plot:
         check_output_file(args.plot, "--plot", suffixes=(".png", ".pdf", ".svg"))
-    from ltlaux.context import resolve_context
+    from ltlaux.generation.context import resolve_context
 
     context = getattr(args, "context", None)
     check_context_options(args, None)

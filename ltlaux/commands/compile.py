@@ -128,10 +128,10 @@ def register(subparsers: Any) -> None:
     fmt.add_argument("--json", dest="format", action="store_const", const="json", help="print JSON")
     fmt.add_argument("--hoa", dest="format", action="store_const", const="hoa", help="print HOA")
     fmt.add_argument("--dot", dest="format", action="store_const", const="dot", help="print GraphViz dot")
-    parser.add_argument("--max-states", type=int, default=automata.dfa.DEFAULT_MAX_STATES,
+    parser.add_argument("--max-states", type=int, default=automata.compiler.DEFAULT_MAX_STATES,
                         help="the largest DFA you accept, in states (the rejecting sink counted; default "
                              "%(default)s); intermediate automata may have up to max(N, %(default)s)")
-    parser.add_argument("--timeout", type=float, default=automata.dfa.DEFAULT_TIMEOUT,
+    parser.add_argument("--timeout", type=float, default=automata.compiler.DEFAULT_TIMEOUT,
                         help="time limit of the whole command in seconds, residuals included (default %(default)s)")
     parser.add_argument("--no-progress", action="store_true", help="no status line on stderr for a long compile")
     parser.set_defaults(func=_run, format="table")

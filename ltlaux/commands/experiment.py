@@ -91,7 +91,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
     >>> cfg.train.q_init, cfg.train_for("baseline1").q_init
     (1.0, 0.05)
     """
-    from ltlaux.experiments.paper import PaperConfig, fast_config
+    from ltlaux.experiments.config import PaperConfig, fast_config
 
     base = fast_config() if getattr(args, "fast", False) else PaperConfig()
     changes: dict[str, Any] = {"base_seed": args.base_seed, "n_aux": args.n_aux, "names_only": args.names_only,
@@ -113,7 +113,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
     if getattr(args, "labeller", None) is not None:
         changes["labeller"] = args.labeller
     if getattr(args, "learner", "tabular") == "deep":
-        from ltlaux.experiments.paper import DEEP_BUDGET
+        from ltlaux.experiments.config import DEEP_BUDGET
 
         changes["learner"] = "deep"
         for name, value in DEEP_BUDGET.items():
@@ -128,7 +128,7 @@ def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
     checks (so their messages come first).
 
     >>> import tempfile, contextlib, io
-    >>> from ltlaux.experiments.paper import PaperConfig
+    >>> from ltlaux.experiments.config import PaperConfig
     >>> p = argparse.ArgumentParser()
     >>> add_paper_arguments(p, out_default="o")
     >>> with tempfile.TemporaryDirectory() as d, contextlib.redirect_stdout(io.StringIO()) as out:
@@ -211,7 +211,7 @@ def check_arguments(args: argparse.Namespace) -> None:
     elif getattr(args, "env_arg", None):
         raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
     if getattr(args, "labeller", None) is not None:
-        from ltlaux.environments import load_labeller
+        from ltlaux.envs.loading import load_labeller
 
         load_labeller(args.labeller)                     # fails here, not in every worker
     if args.dask:
@@ -295,7 +295,7 @@ def grid_from_args(args: argparse.Namespace) -> Any:
     >>> g.steps, g.q_init, g.seeds, len(g.settings())
     ((50000, 2000000), (0.0, 1.0), 5, 4)
     """
-    from ltlaux.experiments.paper import PaperConfig
+    from ltlaux.experiments.config import PaperConfig
     from ltlaux.experiments.sensitivity import SensitivityGrid
 
     conditions = tuple(c.strip() for c in args.conditions.split(",") if c.strip())

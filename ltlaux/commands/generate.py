@@ -134,7 +134,7 @@ def make_context(args: argparse.Namespace, source: str | None) -> tuple[Any, Any
     >>> make_context(ns, "names")
     ('names', None)
     """
-    from ltlaux.context import resolve_context
+    from ltlaux.generation.context import resolve_context
 
     check_context_options(args, source)
     name = args.context
@@ -160,7 +160,7 @@ def make_encoder(args: argparse.Namespace) -> Any:
     ('HashingEncoder', 'hashing-bow-v1-d64', None)
     """
     from ltlaux.commands._io import check_output_dir, progress_enabled, quiet_libraries
-    from ltlaux.embeddings import HashingEncoder, SentenceTransformerEncoder
+    from ltlaux.generation.embeddings import HashingEncoder, SentenceTransformerEncoder
 
     if args.threads is not None:
         check_int("--threads", args.threads, 1)
@@ -184,7 +184,7 @@ def register(subparsers: Any) -> None:
     >>> args.formula, args.n, args.method, args.source, args.func is run
     ('F fridge', 20, 'ucb', 'descriptions', True)
     """
-    from ltlaux.generate import DEFAULT_C
+    from ltlaux.generation.ucb import DEFAULT_C
 
     p = subparsers.add_parser(
         "generate",
@@ -240,12 +240,9 @@ def run(args: argparse.Namespace) -> int:
     0
     """
     import automata
-    from ltlaux.generate import (
-        format_formula,
-        generate_auxiliary_tasks,
-        random_sequential_tasks,
-        random_swap_tasks,
-    )
+    from ltlaux.generation.tasks import format_formula
+    from ltlaux.generation.generate import generate_auxiliary_tasks
+    from ltlaux.generation.baselines import random_sequential_tasks, random_swap_tasks
 
     if args.names_only and args.source not in ("descriptions", "names"):
         raise ConfigError(f"expected --names-only or --source, got both (--source {args.source})")

@@ -97,7 +97,7 @@ def register(subparsers: Any) -> None:
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr (--json implies it)")
     p.add_argument("--json", action="store_true", help="print the result as JSON (formulas as in the docs: F stove)")
     p.add_argument("--learner", choices=["tabular", "deep"], default="tabular",
-                   help="tabular policy bank (default) or the counterfactual DQN of ltlaux.deep (docs/deep.md)")
+                   help="tabular policy bank (default) or the counterfactual DQN of ltlaux.learning.deep (docs/deep.md)")
     p.set_defaults(func=run)
 
 
@@ -111,12 +111,12 @@ def _config(args: argparse.Namespace) -> TrainConfig:
 
 
 def load_labeller(spec: str) -> Any:
-    """The function named by ``module:function`` (:func:`ltlaux.environments.load_labeller`).
+    """The function named by ``module:function`` (:func:`ltlaux.envs.loading.load_labeller`).
 
-    >>> load_labeller("ltlaux.labelling:info_labeller").__name__
+    >>> load_labeller("ltlaux.envs.labelling:info_labeller").__name__
     'info_labeller'
     """
-    from ltlaux.environments import load_labeller as load
+    from ltlaux.envs.loading import load_labeller as load
 
     return load(spec)
 
@@ -132,7 +132,7 @@ def _env(args: argparse.Namespace) -> Any:
         return homegrid.make(map_path=args.map_path, objects_path=args.objects_path, max_episode_steps=None)
     if args.map_path is not None or args.objects_path is not None:
         raise ConfigError("expected either --env or --map/--objects, got both")
-    from ltlaux.environments import make_env, parse_env_arg
+    from ltlaux.envs.loading import make_env, parse_env_arg
 
     return make_env(args.env_id, [parse_env_arg(a) for a in getattr(args, "env_arg", None) or []])
 
@@ -141,7 +141,8 @@ def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[An
     """The target and aux tasks; an env without a catalogue gets its objects (and the
     experience context) from an exploration of ``--explore-steps`` steps."""
     import automata
-    from ltlaux.environments import discover_catalogue, env_catalogue
+    from ltlaux.envs.loading import env_catalogue
+    from ltlaux.generation.discovery import discover_catalogue
 
     catalogue = env_catalogue(env)
     names = None if catalogue is None else tuple(catalogue.names)
@@ -149,21 +150,21 @@ def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[An
     aux: list[Any] = [automata.parse(a, propositions=names, strict=True) for a in args.aux]
     context: Any = None
     if catalogue is None and (args.aux_from_generate or args.aux_random):
-        from ltlaux.context import ExperienceContext
-        from ltlaux.experience import DEFAULT_EXPLORE_STEPS
+        from ltlaux.generation.context import ExperienceContext
+        from ltlaux.generation.experience import DEFAULT_EXPLORE_STEPS
 
         steps = getattr(args, "explore_steps", None) or DEFAULT_EXPLORE_STEPS
         catalogue, experience = discover_catalogue(env, target, steps, seed=args.seed or 0, labeller=labeller)
         context = ExperienceContext(experience=experience, labeller=labeller)
     if args.aux_from_generate:
-        from ltlaux.embeddings import HashingEncoder
-        from ltlaux.generate import generate_auxiliary_tasks
+        from ltlaux.generation.embeddings import HashingEncoder
+        from ltlaux.generation.generate import generate_auxiliary_tasks
 
         encoder = HashingEncoder() if args.encoder == "hashing" else None    # None: MiniLM
         aux += [t.formula for t in generate_auxiliary_tasks(target, catalogue, n=args.aux_from_generate,
                                                             seed=args.seed or 0, encoder=encoder, context=context)]
     if args.aux_random:
-        from ltlaux.generate import random_sequential_tasks
+        from ltlaux.generation.baselines import random_sequential_tasks
 
         length = len(automata.propositions(target))
         aux += [t.formula for t in random_sequential_tasks(catalogue, length, args.aux_random,
@@ -208,7 +209,7 @@ def run(args: argparse.Namespace) -> int:
     if save_to is not None:
         check_output_file(save_to, "--checkpoint" if args.checkpoint is not None else "--resume")
     if getattr(args, "learner", "tabular") == "deep":   # the same checks above, then the deep learner
-        from ltlaux.deep.cli import run_deep
+        from ltlaux.learning.deep.cli import run_deep
 
         return run_deep(args)
     cfg = _config(args) if args.resume is None else None      # bad numbers fail before the map is loaded
@@ -345,7 +346,7 @@ def format_run(run: Any) -> str:
     """A plain-text table of a :class:`~ltlaux.learning.TrainingRun`.
 
     >>> from ltlaux.learning import train, TrainConfig
-    >>> from ltlaux.learning.examples import line_world
+    >>> from ltlaux.envs.examples import line_world
     >>> print(format_run(train(line_world(3), "F goal", config=TrainConfig(steps=500, eval_interval=500))))
     ... # doctest: +ELLIPSIS
     task    optimal steps  success  normalised return

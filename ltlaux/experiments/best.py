@@ -19,7 +19,9 @@ from typing import Any
 import numpy as np
 
 from ltlaux.errors import ConfigError
-from ltlaux.experiments.paper import PaperConfig, PaperResults, auxiliary_sets, run_paper
+from ltlaux.experiments.config import PaperConfig
+from ltlaux.experiments.records import PaperResults
+from ltlaux.experiments.paper import auxiliary_sets, run_paper
 
 #: The metrics a behaviour can be tuned on (the AUC of these curves of its own condition).
 TUNE_METRICS = ("target_return", "aux_success")
@@ -70,7 +72,7 @@ def best_vs_best(
     must not meet ``cfg.seed_list``. The final results carry the tuning in
     ``results.extra["best_vs_best"]``.
 
-    >>> from ltlaux.embeddings import HashingEncoder
+    >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> cfg = PaperConfig(seeds=1, n_aux=1, conditions=("ours", "baseline1"), task="F(fridge & F stove)")
     >>> b = best_vs_best(cfg.with_changes(steps=2_000, eval_interval=1_000), (0.0, 1.0), tune_seeds=1,
     ...                  backend="serial", progress=False, encoder=HashingEncoder())

@@ -159,7 +159,7 @@ class Claim:
 
 
 def _field(run: Any, key: str) -> Any:
-    """A field of a :class:`~ltlaux.experiments.paper.RunRecord` (or of a mapping with the same keys)."""
+    """A field of a :class:`~ltlaux.experiments.records.RunRecord` (or of a mapping with the same keys)."""
     return run[key] if isinstance(run, Mapping) else getattr(run, key)
 
 
@@ -197,13 +197,13 @@ def check_claims(
 ) -> list[Claim]:
     """Test the paper's claims on runs grouped by condition.
 
-    Each run is a :class:`~ltlaux.experiments.paper.RunRecord` (or a mapping with its
+    Each run is a :class:`~ltlaux.experiments.records.RunRecord` (or a mapping with its
     keys): the curves ``target_return`` (greedy evaluation), ``target_online`` (share of
     training episodes that satisfied the target), ``aux_success`` and the shares of
     visits in the target's zone ``zone_share_all`` and ``zone_share_last``. Missing
     conditions give claims that are "not tested".
 
-    >>> from ltlaux.experiments.testing import toy_record as run
+    >>> from ltlaux.experiments.examples import toy_record as run
     >>> good = lambda c, s: run(c, s, target=[0.5 + s / 10, 1.0], aux=[0.5, 0.9 - s / 10], zone_last=0.9 - s / 10)
     >>> runs = {"ours": [good("ours", 0), good("ours", 1)], "single": [good("single", 0), good("single", 1)],
     ...         "baseline1": [run("baseline1", s, target=[0.1, 0.2 + s / 10], aux=[0.1, 0.2 + s / 10],

@@ -36,7 +36,7 @@ PAPER_TRAIN = TrainConfig(alpha=0.5, gamma=0.95, epsilon=0.1, q_init=0.0, horizo
 #: The TrainConfig fields a condition may set for itself (``--override COND.FIELD=VALUE``).
 OVERRIDABLE = ("epsilon", "alpha", "gamma", "horizon", "q_init")
 
-#: The auxiliary-task contexts the experiment can generate from (:mod:`ltlaux.context`).
+#: The auxiliary-task contexts the experiment can generate from (:mod:`ltlaux.generation.context`).
 CONTEXTS = ("descriptions", "names", "masked", "experience", "hybrid")
 
 #: Version of the :class:`RunRecord` JSON layout (see the module docstring).
@@ -91,7 +91,7 @@ class PaperConfig:
             triples (fields in :data:`OVERRIDABLE`); :meth:`train_for` applies them.
         ucb_c: the exploration constant c of equation (5) (None: the generator's default).
         names_only: generate the aux tasks from object names instead of descriptions (ablation).
-        context: where equation (5)'s similarities come from (:mod:`ltlaux.context`):
+        context: where equation (5)'s similarities come from (:mod:`ltlaux.generation.context`):
             ``"descriptions"`` (the paper's, the default), ``"names"``, ``"masked"``,
             ``"experience"`` or ``"hybrid"``; the last two explore the house for
             ``explore_steps`` steps per seed before learning, recorded with every run that
@@ -102,14 +102,14 @@ class PaperConfig:
             (:func:`homegrid.scale.scale_grid`): the same rooms and objects, every
             distance about ``scale`` times longer, exploration costlier.
         learner: ``"tabular"`` (the policy bank) or ``"deep"`` (the counterfactual DQN of
-            :mod:`ltlaux.deep`, :func:`ltlaux.deep.paper.run_one_deep`; ``alpha`` unused).
+            :mod:`ltlaux.learning.deep`, :func:`ltlaux.learning.deep.paper.run_one_deep`; ``alpha`` unused).
         env_id, env_args: any registered Gymnasium environment instead of a house,
-            ``gymnasium.make(env_id, **dict(env_args))`` (:func:`ltlaux.environments.make_env`;
+            ``gymnasium.make(env_id, **dict(env_args))`` (:func:`ltlaux.envs.loading.make_env`;
             its own ``TimeLimit`` stays). Without an object catalogue of its own, the objects
             are the propositions an exploration of ``explore_steps`` steps saw, per seed
-            (:func:`ltlaux.environments.observed_catalogue`; docs/learning.md).
+            (:func:`ltlaux.envs.loading.observed_catalogue`; docs/learning.md).
         labeller: ``"module:function"``, the labelling function of the runs
-            (:mod:`ltlaux.labelling`; default ``info["propositions"]``); a labeller means the
+            (:mod:`ltlaux.envs.labelling`; default ``info["propositions"]``); a labeller means the
             step route. Kept as text, so that every worker imports it itself.
 
     Build one with keywords of both levels through :meth:`with_changes`:
@@ -270,7 +270,7 @@ class PaperConfig:
         58
         """
         if self.env_id is not None:
-            from ltlaux.environments import make_env
+            from ltlaux.envs.loading import make_env
 
             return make_env(self.env_id, self.env_args)
         import homegrid
@@ -293,12 +293,12 @@ class PaperConfig:
     def labeller_function(self) -> Any:
         """The labeller :attr:`labeller` names, imported (``None`` without one).
 
-        >>> PaperConfig(labeller="ltlaux.labelling:info_labeller").labeller_function().__name__
+        >>> PaperConfig(labeller="ltlaux.envs.labelling:info_labeller").labeller_function().__name__
         'info_labeller'
         """
         if self.labeller is None:
             return None
-        from ltlaux.environments import load_labeller
+        from ltlaux.envs.loading import load_labeller
 
         return load_labeller(self.labeller)
 
@@ -309,7 +309,7 @@ def _env_args(value: Any) -> tuple[tuple[str, Any], ...]:
     >>> _env_args({"b": 1, "a": True}), _env_args(["is_slippery=false"])
     ((('a', True), ('b', 1)), (('is_slippery', False),))
     """
-    from ltlaux.environments import parse_env_arg
+    from ltlaux.envs.loading import parse_env_arg
 
     items = value.items() if isinstance(value, Mapping) else [parse_env_arg(v) if isinstance(v, str) else tuple(v)
                                                                for v in value]

@@ -9,15 +9,14 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
-from typing import Any
 
 import matplotlib.ticker
 import numpy as np
 from matplotlib.axes import Axes
-from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
 from ltlaux.experiments.stats import mean_ci
+from ltlaux.plotting import new_figure
 
 #: Display name and colour of each experimental condition.
 CONDITION_STYLE: dict[str, tuple[str, str]] = {
@@ -29,18 +28,6 @@ CONDITION_STYLE: dict[str, tuple[str, str]] = {
 
 #: Drawn last and dotted, so that a curve equal to another (the target alone vs ours) stays visible.
 _ON_TOP = {"single": dict(ls=":", lw=1.4, zorder=5)}
-
-
-def new_figure(figsize: tuple[float, float], nrows: int = 1, ncols: int = 1, squeeze: bool = True) -> tuple[Figure, Any]:
-    """A figure on its own Agg canvas and its axes, like ``pyplot.subplots`` without pyplot's state.
-
-    >>> fig, axes = new_figure((4, 3), 1, 2)
-    >>> type(fig.canvas).__name__, axes.shape
-    ('FigureCanvasAgg', (2,))
-    """
-    fig = Figure(figsize=figsize)
-    FigureCanvasAgg(fig)
-    return fig, fig.subplots(nrows, ncols, squeeze=squeeze)
 
 
 def plot_curves(
@@ -187,4 +174,4 @@ def heatmap_grid(
 
 
 
-__all__ = ["CONDITION_STYLE", "curve_figure", "heatmap_grid", "new_figure", "plot_curves", "results_figure"]
+__all__ = ["CONDITION_STYLE", "curve_figure", "heatmap_grid", "plot_curves", "results_figure"]

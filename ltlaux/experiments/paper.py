@@ -16,8 +16,8 @@ on every backend.
 The learner's hyper-parameters are one :class:`~ltlaux.learning.TrainConfig`
 (``PaperConfig.train``, the paper's values in :data:`PAPER_TRAIN`), and any condition
 may override some of them (``PaperConfig.overrides``, e.g. its own ``q_init``). Every
-run returns a :class:`RunRecord`. The configuration lives in :mod:`ltlaux.experiments.config`,
-the records in :mod:`ltlaux.experiments.records`; both are re-exported here.
+run returns a :class:`~ltlaux.experiments.records.RunRecord`. The configuration lives in
+:mod:`ltlaux.experiments.config`, the records in :mod:`ltlaux.experiments.records`.
 
 Record format 2 (``runs.json`` carries ``"format": 2``): the share of visits in the
 target's zone is ``zone_share_first`` / ``zone_share_last`` / ``zone_share_all``
@@ -35,30 +35,15 @@ from typing import Any
 
 import numpy as np
 
-from ltlaux.experiments.config import (
-    CONDITIONS,
-    CONTEXTS,
-    DEEP_BUDGET,  # noqa: F401  (re-exported: experiment --learner deep reads it here)
-    FAST,  # noqa: F401  (re-exported: its old import path)
-    FOOD_TASK,
-    OVERRIDABLE,
-    PAPER_TRAIN,
-    PaperConfig,
-    fast_config,
-    parse_override,
-)
-from ltlaux.experiments.records import (
-    AUX_GROUPS,
-    RECORD_FORMAT,
-    PaperResults,
-    RunRecord,
-    aux_breakdown,
-    aux_task_rows,
-)
+from ltlaux._moved import getattr_for
+from ltlaux.experiments.config import PaperConfig
+from ltlaux.experiments.records import PaperResults, RunRecord
 
-__all__ = ["AUX_GROUPS", "aux_breakdown", "aux_task_rows", "CONDITIONS", "CONTEXTS", "FOOD_TASK", "OVERRIDABLE", "PAPER_TRAIN", "RECORD_FORMAT", "PaperConfig",
-           "PaperResults", "RunRecord", "auxiliary_sets", "fast_config", "parse_override", "run_one", "run_paper",
+__all__ = ["auxiliary_sets", "context_steps", "discover_objects", "run_one", "run_paper",
            "target_zone"]
+
+#: The configuration's and the records' names lived here too (``ltlaux/_moved.py``).
+__getattr__ = getattr_for(__name__)
 
 
 # ---- one run ---------------------------------------------------------------------------
@@ -81,6 +66,7 @@ def target_zone(catalogue: Any, task: str) -> str:
     """The zone most of the task's objects live in (the kitchen for the food task).
 
     >>> import homegrid
+    >>> from ltlaux.experiments.config import FOOD_TASK
     >>> target_zone(homegrid.make().unwrapped.catalogue, FOOD_TASK)
     'kitchen'
     """
@@ -110,7 +96,7 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
 
     ``aux`` are the auxiliary formulas (empty for ``single``); the learner's settings
     are ``config.train_for(condition, seed)``. With ``config.learner == "deep"`` the run
-    is :func:`ltlaux.deep.paper.run_one_deep` (the same record).
+    is :func:`ltlaux.learning.deep.paper.run_one_deep` (the same record).
 
     >>> cfg = PaperConfig().with_changes(steps=2_000, eval_interval=1_000, task="F(fridge & F stove)")
     >>> r = run_one("ours", 0, ["F(microwave & F stove)"], cfg)
@@ -120,7 +106,7 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
     from ltlaux.learning import Trainer
 
     if config.learner == "deep":
-        from ltlaux.deep.paper import run_one_deep
+        from ltlaux.learning.deep.paper import run_one_deep
 
         return run_one_deep(condition, seed, config.task, aux, config)
     task = config.task
@@ -169,7 +155,7 @@ def record_from_curves(condition: str, seed: int, task: str, aux: Sequence[str],
     """
     import warnings
 
-    from ltlaux.environments import env_catalogue
+    from ltlaux.envs.loading import env_catalogue
 
     world = getattr(env.unwrapped, "world", None) if cells else None
     catalogue = env_catalogue(env)
@@ -226,14 +212,15 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
 
     The language model is loaded once here, in the calling process.
 
-    >>> from ltlaux.embeddings import HashingEncoder
+    >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> sets = auxiliary_sets(PaperConfig(seeds=1, n_aux=2), encoder=HashingEncoder())
     >>> [len(v) for v in sets[0].values()]
     [2, 2]
     """
     import automata
-    from ltlaux.environments import env_catalogue
-    from ltlaux.generate import generate_auxiliary_tasks, random_sequential_tasks
+    from ltlaux.envs.loading import env_catalogue
+    from ltlaux.generation.generate import generate_auxiliary_tasks
+    from ltlaux.generation.baselines import random_sequential_tasks
 
     env = cfg.make_env()
     own = env_catalogue(env)
@@ -261,16 +248,16 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
 def discover_objects(cfg: PaperConfig, env: Any, seed: int) -> tuple[Any, Any]:
     """The objects of an env without a catalogue: what an exploration of it saw, and the exploration.
 
-    :func:`ltlaux.environments.discover_catalogue` with ``cfg.explore_steps`` steps, ``seed``
+    :func:`ltlaux.envs.loading.discover_catalogue` with ``cfg.explore_steps`` steps, ``seed``
     and ``cfg``'s labeller.
 
     >>> cfg = PaperConfig(env_id="FrozenLake-v1", env_args=(("is_slippery", False),), task="F goal",
-    ...                   labeller="ltlaux.labelling:frozen_lake_labeller", explore_steps=500)
+    ...                   labeller="ltlaux.envs.labelling:frozen_lake_labeller", explore_steps=500)
     >>> catalogue, experience = discover_objects(cfg, cfg.make_env(), seed=0)
     >>> catalogue.names, experience.steps
     (('goal', 'hole'), 500)
     """
-    from ltlaux.environments import discover_catalogue
+    from ltlaux.generation.discovery import discover_catalogue
 
     return discover_catalogue(env, cfg.task, cfg.explore_steps, seed=seed, labeller=cfg.labeller_function())
 
@@ -307,7 +294,7 @@ def _generation_kwargs(cfg: PaperConfig, env: Any = None, seed: int = 0, encoder
     if cfg.context in ("names", "masked"):
         kwargs["context"] = cfg.context
     elif cfg.context in ("experience", "hybrid"):
-        from ltlaux.context import resolve_context
+        from ltlaux.generation.context import resolve_context
 
         kwargs["context"] = resolve_context(cfg.context, env=env if env is not None else cfg.make_env(),
                                             seed=seed, encoder=encoder, explore_steps=cfg.explore_steps,
@@ -358,7 +345,7 @@ def run_paper(
     (``address`` of a scheduler); the results are the same on every backend.
     ``aux_sets`` (from :func:`auxiliary_sets`) skips generation.
 
-    >>> from ltlaux.embeddings import HashingEncoder
+    >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> cfg = PaperConfig(seeds=1, n_aux=2, conditions=("ours", "single")).with_changes(steps=2_000, eval_interval=1_000)
     >>> r = run_paper(cfg, backend="serial", progress=False, encoder=HashingEncoder())
     >>> [(run.condition, len(run.aux_tasks)) for run in r.runs]

@@ -74,7 +74,7 @@ class RunRecord:
     optima are unknown); there ``zone_share_*`` and ``coverage_*`` are ``nan``.
 
     >>> import json
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> r = toy_results().runs[0]
     >>> RunRecord.from_json(json.loads(json.dumps(r.to_json(), allow_nan=False))).to_json() == r.to_json()
     True
@@ -127,7 +127,7 @@ class RunRecord:
         """Read :meth:`to_json` output, or a format-1 dict (``kitchen_share_*`` keys; its missing
         ``train``, ``accepted_episodes`` and ``zone_share_all`` read as ``{}``, 0 and 0.0).
 
-        >>> from ltlaux.experiments.testing import toy_results
+        >>> from ltlaux.experiments.examples import toy_results
         >>> d = toy_results().runs[0].to_json()
         >>> d["kitchen_share_last"] = d.pop("zone_share_last")
         >>> RunRecord.from_json(d).zone_share_last == toy_results().runs[0].zone_share_last
@@ -160,7 +160,7 @@ def aux_task_rows(run: RunRecord) -> list[dict[str, Any]]:
     success and normalised discounted return, ``final`` (last evaluation) and ``auc``
     (mean over the evaluations; ``nan`` for a task without optimum).
 
-    >>> from ltlaux.experiments.testing import toy_record
+    >>> from ltlaux.experiments.examples import toy_record
     >>> r = toy_record(aux_tasks=["F a", "F(a & F b & F c)"], optimal_steps=[4, 2, 9], aux_zones=["kitchen", "hall"],
     ...                aux_task_success=[[0, 0], [1, 0]], aux_task_return=[[0.0, 0.0], [1.0, 0.5]])
     >>> [(row["short"], row["in_zone"], row["success_final"], row["return_auc"]) for row in aux_task_rows(r)]
@@ -203,7 +203,7 @@ def aux_breakdown(runs: Sequence[RunRecord]) -> dict[str, dict[str, Any]]:
     """Aux-task metrics of some runs by group (:data:`AUX_GROUPS`): per seed, the mean over
     the group's tasks; then the mean over seeds (``nan`` when no seed has such a task).
 
-    >>> from ltlaux.experiments.testing import toy_record
+    >>> from ltlaux.experiments.examples import toy_record
     >>> r = toy_record(aux_tasks=["F a", "F b"], optimal_steps=[4, 2, 9], aux_zones=["kitchen", "hall"],
     ...                aux_task_success=[[0, 0], [1, 0]], aux_task_return=[[0.0, 0.0], [1.0, 0.5]])
     >>> b = aux_breakdown([r])
@@ -237,7 +237,7 @@ def aux_breakdown(runs: Sequence[RunRecord]) -> dict[str, dict[str, Any]]:
 class PaperResults:
     """Every run of a paper sweep, with its configuration and timings.
 
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> r = toy_results()
     >>> [row["condition"] for row in r.summary_rows()], r.curves("aux_success")[1]["ours"].shape
     (['ours', 'baseline1', 'baseline2', 'single'], (2, 3))
@@ -254,7 +254,7 @@ class PaperResults:
     def return_kind(self) -> str:
         """``"normalised"`` when every run's returns are divided by the optimum, else ``"discounted"``.
 
-        >>> from ltlaux.experiments.testing import toy_results
+        >>> from ltlaux.experiments.examples import toy_results
         >>> toy_results().return_kind
         'normalised'
         """

@@ -13,7 +13,8 @@ import numpy as np
 from ltlaux._atomic import atomic_write
 from ltlaux.experiments.claims import check_claims, format_claims
 from ltlaux.experiments.figures import curve_figure, heatmap_grid, results_figure
-from ltlaux.experiments.paper import AUX_GROUPS, RECORD_FORMAT, PaperConfig, PaperResults, aux_task_rows
+from ltlaux.experiments.records import AUX_GROUPS, RECORD_FORMAT, PaperResults, aux_task_rows
+from ltlaux.experiments.config import PaperConfig
 
 
 def finite_json(value: Any) -> Any:
@@ -38,7 +39,7 @@ def write_curves_csv(results: PaperResults, path: Path) -> Path:
     """One row per (condition, seed, evaluation step), with every curve's value.
 
     >>> import tempfile
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> with tempfile.TemporaryDirectory() as d:
     ...     lines = write_curves_csv(toy_results(), Path(d) / "c.csv").read_text().splitlines()
     >>> lines[0], len(lines)
@@ -62,7 +63,7 @@ def write_aux_tasks_csv(results: PaperResults, path: Path) -> Path:
     """One row per (condition, seed, auxiliary task): optimum, zone, groups, success and return.
 
     >>> import tempfile
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> with tempfile.TemporaryDirectory() as d:
     ...     write_aux_tasks_csv(toy_results(), Path(d) / "a.csv").read_text().splitlines()[0]
     'condition,seed,task,optimal_steps,zone,short,in_zone,success_final,success_auc,return_final,return_auc'
@@ -83,7 +84,7 @@ def write_aux_tasks_csv(results: PaperResults, path: Path) -> Path:
 def format_aux_breakdown(results: PaperResults) -> str:
     """Aux-task success and normalised return by group, per condition (plain text).
 
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> format_aux_breakdown(toy_results()).splitlines()[0].split()[:3]
     ['condition', 'group', 'tasks']
     """
@@ -109,7 +110,7 @@ def format_aux_breakdown(results: PaperResults) -> str:
 def heatmap_panels(results: PaperResults) -> list[tuple[str, np.ndarray]]:
     """Figure (c): first and last episode visits, ε-greedy (ours) vs random (baseline 1), summed over seeds.
 
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> [title for title, counts in heatmap_panels(toy_results())]   # doctest: +NORMALIZE_WHITESPACE
     ['random behaviour, first episode (2 seeds)', 'random behaviour, last episode (2 seeds)',
      'ε-greedy behaviour, first episode (2 seeds)', 'ε-greedy behaviour, last episode (2 seeds)']
@@ -134,7 +135,7 @@ def write_outputs(results: PaperResults, out: str | Path, *, clusters: bool = Tr
     MiniLM by default). Every text file is written atomically.
 
     >>> import tempfile
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> with tempfile.TemporaryDirectory() as d:
     ...     sorted(write_outputs(toy_results(), d, clusters=False))
     ['aux_tasks', 'curves', 'fig_a_target', 'fig_b_aux', 'fig_heatmaps', 'fig_results', 'results', 'runs', 'summary']
@@ -167,7 +168,7 @@ def write_outputs(results: PaperResults, out: str | Path, *, clusters: bool = Tr
 
     import homegrid
 
-    from ltlaux.environments import env_catalogue
+    from ltlaux.envs.loading import env_catalogue
 
     env = results.config.make_env()
 
@@ -180,7 +181,7 @@ def write_outputs(results: PaperResults, out: str | Path, *, clusters: bool = Tr
         files["fig_heatmaps"] = str(heatmap_grid(draw_panel, panels, out / "fig_c_heatmaps.png"))
     catalogue = env_catalogue(env)
     if clusters and catalogue is not None:
-        from ltlaux.clustering import cluster_objects, plot_clusters
+        from ltlaux.generation.clustering import cluster_objects, plot_clusters
 
         seed = results.config.base_seed
         panels = [(title, cluster_objects(catalogue, encoder, source=source, seed=seed))
@@ -199,7 +200,7 @@ def _visits_on_cells(results: PaperResults, env: Any) -> bool:
     """Whether the runs counted visits per cell of ``env``'s homegrid world (heat maps need that).
 
     >>> import homegrid
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> _visits_on_cells(toy_results(), homegrid.make())
     True
     """
@@ -211,7 +212,7 @@ def _visits_on_cells(results: PaperResults, env: Any) -> bool:
 def settings_text(cfg: PaperConfig) -> str:
     """The learner's settings in one phrase, with each condition's overrides.
 
-    >>> from ltlaux.experiments.paper import PaperConfig
+    >>> from ltlaux.experiments.config import PaperConfig
     >>> settings_text(PaperConfig().with_changes(overrides=["baseline1.q_init=1"]))
     'ε 0.1, α 0.5, γ 0.95, horizon 1000, q_init 0 (baseline1: q_init 1)'
     """
@@ -228,7 +229,7 @@ def settings_text(cfg: PaperConfig) -> str:
 def format_summary(results: PaperResults) -> str:
     """The summary table and the claims, as printed by ``ltlaux experiment paper``.
 
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> text = format_summary(toy_results())
     >>> text.splitlines()[0].split()[:3], "Claims of the paper" in text
     (['condition', 'target', 'reward'], True)
@@ -309,7 +310,7 @@ def _share_text(value: Any) -> str:
 def claims_markdown(claims: list[Any]) -> str:
     """The claims as a Markdown table: both metrics (means, effect, p) and the four-way verdict.
 
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> md = claims_markdown(check_claims(toy_results().by_condition()))
     >>> md.splitlines()[0]
     '| claim | test | AUC: ours vs other (Δ, p) | final: ours vs other (Δ, p) | verdict |'
@@ -338,7 +339,7 @@ def claims_markdown(claims: list[Any]) -> str:
 def format_markdown(results: PaperResults) -> str:
     """The summary table and the claims as Markdown (written to ``summary.md``).
 
-    >>> from ltlaux.experiments.testing import toy_results
+    >>> from ltlaux.experiments.examples import toy_results
     >>> md = format_markdown(toy_results())
     >>> md.splitlines()[2].split(" | ")[0], md.count("| claim |")
     ('| ours', 1)

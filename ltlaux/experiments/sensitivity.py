@@ -2,7 +2,7 @@
 
 A :class:`SensitivityGrid` names values for each axis of :data:`AXES` (house scale,
 step budget, horizon, ε, q_init, generation context) and a number of seeds per cell.
-Every setting (one value per axis) is a paper experiment (:class:`~ltlaux.experiments.paper.PaperConfig`)
+Every setting (one value per axis) is a paper experiment (:class:`~ltlaux.experiments.config.PaperConfig`)
 with ``eval_points`` evaluations; every (setting, condition, seed) run is one job on
 the chosen backend, so the same seeds give the same sweep on every backend. Each
 setting's runs are judged by :func:`~ltlaux.experiments.claims.check_claims`; the
@@ -26,15 +26,9 @@ import numpy as np
 from ltlaux._check import check_int
 from ltlaux.errors import ConfigError
 from ltlaux.experiments.claims import CLAIM_KEYS, Claim, check_claims
-from ltlaux.experiments.paper import (
-    CONDITIONS,
-    CONTEXTS,
-    PaperConfig,
-    RunRecord,
-    _aux_for,
-    auxiliary_sets,
-    run_one,
-)
+from ltlaux.experiments.config import CONDITIONS, CONTEXTS, PaperConfig
+from ltlaux.experiments.records import RunRecord
+from ltlaux.experiments.paper import _aux_for, auxiliary_sets, run_one
 
 #: The axes of the sweep, in the order of a setting's key and of the phase table's columns.
 AXES = ("scale", "steps", "horizon", "epsilon", "q_init", "context")
@@ -156,7 +150,7 @@ def sweep_runs(grid: SensitivityGrid, *, backend: str = "joblib", n_jobs: int = 
 
     Auxiliary tasks are generated once per (scale, context) in this process.
 
-    >>> from ltlaux.embeddings import HashingEncoder
+    >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> base = PaperConfig(n_aux=1, conditions=("ours", "single"), task="F(fridge & F stove)")
     >>> grouped, seconds = sweep_runs(SensitivityGrid(steps=(1_000,), seeds=1, eval_points=1, base=base),
     ...                               backend="serial", progress=False, encoder=HashingEncoder())
@@ -169,7 +163,7 @@ def sweep_runs(grid: SensitivityGrid, *, backend: str = "joblib", n_jobs: int = 
     settings = grid.settings()
     configs = [grid.config(s) for s in settings]
     if encoder is None and any(c in grid.base.conditions for c in ("ours", "baseline1")):
-        from ltlaux.embeddings import default_encoder
+        from ltlaux.generation.embeddings import default_encoder
 
         encoder = default_encoder()
     aux_cache: dict[tuple[int, str], dict[int, dict[str, list[str]]]] = {}
@@ -228,7 +222,7 @@ def _mechanism(by: Mapping[str, Sequence[RunRecord]]) -> dict[str, dict[str, flo
 class SensitivityResults:
     """A sweep: its grid, the claims and mechanism numbers of every setting, and timings.
 
-    >>> from ltlaux.experiments.testing import toy_sensitivity
+    >>> from ltlaux.experiments.examples import toy_sensitivity
     >>> r = toy_sensitivity()
     >>> [s["q_init"] for s in r.settings], sorted(r.to_dict()["rows"][0])
     ([0.0, 1.0], ['claims', 'mechanism', 'setting'])
@@ -252,7 +246,7 @@ def run_sensitivity(grid: SensitivityGrid, *, backend: str = "joblib", n_jobs: i
                     progress: bool = True, encoder: Any = None, alpha: float = 0.05) -> SensitivityResults:
     """Run the sweep and judge every setting's claims.
 
-    >>> from ltlaux.embeddings import HashingEncoder
+    >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> base = PaperConfig(n_aux=2, conditions=("ours", "baseline1"), task="F(fridge & F stove)")
     >>> g = SensitivityGrid(steps=(2_000,), q_init=(0.0, 1.0), seeds=2, eval_points=2, base=base)
     >>> r = run_sensitivity(g, backend="serial", progress=False, encoder=HashingEncoder())
@@ -297,7 +291,7 @@ def _axis_text(value: Any) -> str:
 def phase_rows(results: SensitivityResults) -> list[dict[str, Any]]:
     """One flat row per setting: the axes, per claim and metric the verdict, effect and p, the mechanism.
 
-    >>> from ltlaux.experiments.testing import toy_sensitivity
+    >>> from ltlaux.experiments.examples import toy_sensitivity
     >>> row = phase_rows(toy_sensitivity())[0]
     >>> row["q_init"], row["random_behaviour_hurts_target.auc.verdict"]
     (0.0, 'reversed')
@@ -324,7 +318,7 @@ def format_phase_table(results: SensitivityResults) -> str:
     Claims no setting could test are left out, and so is "not harmed" where it holds in
     every row (it holds by construction wherever the target is learned).
 
-    >>> from ltlaux.experiments.testing import toy_sensitivity
+    >>> from ltlaux.experiments.examples import toy_sensitivity
     >>> print(format_phase_table(toy_sensitivity()).splitlines()[2])
     0      | R -0.44         | R -0.44         | R -0.19                | H +0.68            | 10/2              | 0.00/0.00
     """
@@ -358,7 +352,7 @@ def _share(value: Any) -> str:
 def phase_markdown(results: SensitivityResults) -> str:
     """The phase table as Markdown (for docs).
 
-    >>> from ltlaux.experiments.testing import toy_sensitivity
+    >>> from ltlaux.experiments.examples import toy_sensitivity
     >>> phase_markdown(toy_sensitivity()).splitlines()[1].count("---")
     7
     """
@@ -383,7 +377,7 @@ def verdict_figure(results: SensitivityResults, path: str | Path, x: str = "step
     ``settings()`` order), coloured by its verdict.
 
     >>> import tempfile
-    >>> from ltlaux.experiments.testing import toy_sensitivity
+    >>> from ltlaux.experiments.examples import toy_sensitivity
     >>> with tempfile.TemporaryDirectory() as d:
     ...     verdict_figure(toy_sensitivity(), Path(d) / "v.png", x="q_init", y="scale").read_bytes()[:4]
     b'\\x89PNG'
@@ -439,7 +433,7 @@ def write_sensitivity(results: SensitivityResults, out: str | Path, x: str = "st
     """Write sensitivity.json (strict), sensitivity.csv (one row per setting), phase.md and the heat map.
 
     >>> import tempfile
-    >>> from ltlaux.experiments.testing import toy_sensitivity
+    >>> from ltlaux.experiments.examples import toy_sensitivity
     >>> with tempfile.TemporaryDirectory() as d:
     ...     sorted(write_sensitivity(toy_sensitivity(), d, x="q_init", y="scale"))
     ['csv', 'figure', 'json', 'phase']

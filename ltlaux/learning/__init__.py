@@ -16,6 +16,7 @@ One file per job:
 ('epsilon-greedy', 'random', 'round-robin')
 """
 
+from ltlaux._moved import getattr_for
 from ltlaux.learning.behaviour import Behaviour, resolve_behaviour
 from ltlaux.learning.checkpoint import FORMAT_VERSION, read_checkpoint, write_checkpoint
 from ltlaux.learning.config import BEHAVIOURS, TrainConfig
@@ -24,13 +25,12 @@ from ltlaux.learning.persistence import load_bank
 from ltlaux.learning.policies import Policy, PolicyEvaluation, evaluate
 from ltlaux.learning.product import PolicyBank, build_bank
 from ltlaux.learning.results import LearningCurves, TrainingRun
-from ltlaux.learning.sources import ArrayWorld, WorldLike, exact_world, world_of
+from ltlaux.learning.sources import WorldLike, exact_world, world_of
 from ltlaux.learning.tasks import DfaLike, EarlyAcceptanceWarning, RewardMachineLike, early_acceptance
 from ltlaux.learning.train import resume, train
 from ltlaux.learning.trainer import Trainer
 
 __all__ = [
-    "ArrayWorld",
     "BEHAVIOURS",
     "Behaviour",
     "DfaLike",
@@ -62,3 +62,6 @@ __all__ = [
     "world_of",
     "write_checkpoint",
 ]
+
+#: Names that moved out of this package (``ltlaux/_moved.py``).
+__getattr__ = getattr_for(__name__)

@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from ltlaux.errors import ConfigError
-from ltlaux.labelling import resolve_labeller
+from ltlaux.envs.labelling import resolve_labeller
 from ltlaux.learning.config import check_int
 from ltlaux.learning.product import PolicyBank, state_key_of
 from ltlaux.learning.tasks import automaton_of, is_reward_machine, task_formula

@@ -15,6 +15,7 @@ Gymnasium's bookkeeping wrappers (``TimeLimit``, ``OrderEnforcing``,
 ``PassiveEnvChecker``). Any other wrapper may change what ``step`` does, so the env is
 then used through ``step``; the unwrapped arrays are never silently used instead.
 
+>>> from ltlaux.envs.arrays import ArrayWorld
 >>> w = ArrayWorld(np.array([[0, 1], [0, 1]], dtype=np.int32), np.array([0, 1], dtype=np.int32),
 ...                (frozenset(), frozenset({"goal"})), start=0)
 >>> isinstance(w, WorldLike), world_of(w) is w, exact_world(w) is w
@@ -24,15 +25,14 @@ then used through ``step``; the unwrapped arrays are never silently used instead
 from __future__ import annotations
 
 import hashlib
-from dataclasses import dataclass
 from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from ltlaux._moved import getattr_for
 from ltlaux.errors import ConfigError
 
 __all__ = [
-    "ArrayWorld",
     "BOOKKEEPING_WRAPPERS",
     "WorldLike",
     "dynamics_fingerprint",
@@ -69,34 +69,6 @@ class WorldLike(Protocol):
     label_id: Any
     letters: Any
     start: Any
-
-
-@dataclass(frozen=True)
-class ArrayWorld:
-    """A world given directly as arrays (the shape of :class:`homegrid.World` the learner reads).
-
-    ``next_cell[s, a]`` is the successor cell, ``label_id[s]`` indexes ``letters``.
-
-    >>> two = ArrayWorld(np.array([[0, 1], [0, 1]], dtype=np.int32), np.array([0, 1], dtype=np.int32),
-    ...                  (frozenset(), frozenset({"goal"})), start=0)
-    >>> two.num_cells, two.num_actions, two.letters[two.label_id[1]]
-    (2, 2, frozenset({'goal'}))
-    """
-
-    next_cell: np.ndarray
-    label_id: np.ndarray
-    letters: tuple[frozenset[str], ...]
-    start: int
-
-    @property
-    def num_cells(self) -> int:
-        """Number of cells."""
-        return int(self.next_cell.shape[0])
-
-    @property
-    def num_actions(self) -> int:
-        """Number of actions."""
-        return int(self.next_cell.shape[1])
 
 
 def _has_arrays(candidate: Any) -> bool:
@@ -167,7 +139,7 @@ def exact_world(env: Any) -> Any | None:
 def world_of(env: Any) -> Any:
     """The exact arrays of an environment (see :func:`exact_world`), or a ``ConfigError``.
 
-    >>> from ltlaux.learning.examples import line_world
+    >>> from ltlaux.envs.examples import line_world
     >>> world_of(line_world(3)).num_cells
     3
     >>> world_of(object())
@@ -187,7 +159,7 @@ def world_of(env: Any) -> Any:
 def world_fingerprint(world: Any) -> str:
     """Digest of a world's dynamics, labels, letters and start (checkpoints must match it).
 
-    >>> from ltlaux.learning.examples import line_world
+    >>> from ltlaux.envs.examples import line_world
     >>> world_fingerprint(line_world(3)) == world_fingerprint(line_world(3)) != world_fingerprint(line_world(4))
     True
     """
@@ -202,7 +174,7 @@ def world_fingerprint(world: Any) -> str:
 def dynamics_fingerprint(world: Any) -> str:
     """Digest of what Q values depend on: successors and each cell's label (not the start).
 
-    >>> from ltlaux.learning.examples import line_world
+    >>> from ltlaux.envs.examples import line_world
     >>> dynamics_fingerprint(line_world(3)) == dynamics_fingerprint(line_world(3))
     True
     """
@@ -210,3 +182,7 @@ def dynamics_fingerprint(world: Any) -> str:
     h.update(np.ascontiguousarray(world.next_cell, dtype=np.int32).tobytes())
     h.update(repr([sorted(world.letters[int(i)]) for i in np.asarray(world.label_id)]).encode())
     return h.hexdigest()
+
+
+#: ``ArrayWorld`` lived here (``ltlaux/_moved.py``).
+__getattr__ = getattr_for(__name__)

@@ -28,7 +28,7 @@ def source_meta(source: Any) -> dict[str, Any]:
     >>> from ltlaux.learning import Trainer
     >>> meta = source_meta(Trainer.create(homegrid.make(), "F fridge", route="step").stepper)
     >>> meta["offset"], meta["props"], meta["labeller"], meta["env"]["id"]
-    (0, ['fridge'], 'ltlaux.labelling:info_labeller', 'HomeGrid-v0')
+    (0, ['fridge'], 'ltlaux.envs.labelling:info_labeller', 'HomeGrid-v0')
     """
     cells = source.cells
     table = None
@@ -45,7 +45,7 @@ def restore_source(env: Any, meta: dict[str, Any], letters: list[frozenset[str]]
     (reset with ``seed``), checked against :func:`source_meta`'s record.
 
     >>> import gymnasium
-    >>> from ltlaux.labelling import frozen_lake_labeller
+    >>> from ltlaux.envs.labelling import frozen_lake_labeller
     >>> from ltlaux.learning import Trainer
     >>> old = Trainer.create(gymnasium.make("FrozenLake-v1"), "F goal", labeller=frozen_lake_labeller).stepper
     >>> new = restore_source(gymnasium.make("FrozenLake-v1"), source_meta(old), old.letters, None, seed=1, where="x")
@@ -60,7 +60,7 @@ def restore_source(env: Any, meta: dict[str, Any], letters: list[frozenset[str]]
         raise CheckpointError(f"expected the environment the checkpoint was made in ({_identity_text(meta['env'])}), "
                               f"got {_identity_text(identity)} in {where}")
     if labeller is None and meta.get("labeller"):
-        from ltlaux.environments import load_labeller
+        from ltlaux.envs.loading import load_labeller
 
         labeller = load_labeller(meta["labeller"], "the checkpoint's labeller")
     elif labeller is None and meta.get("labeller") is None:
@@ -84,9 +84,9 @@ def restore_source(env: Any, meta: dict[str, Any], letters: list[frozenset[str]]
 def labeller_spec(labeller: Any) -> str | None:
     """``module:qualname`` of a labeller that can be imported back by name, else ``None``.
 
-    >>> from ltlaux.labelling import info_labeller, frozen_lake_labeller
+    >>> from ltlaux.envs.labelling import info_labeller, frozen_lake_labeller
     >>> labeller_spec(info_labeller), labeller_spec(frozen_lake_labeller), labeller_spec(lambda o, i: frozenset())
-    ('ltlaux.labelling:info_labeller', 'ltlaux.labelling:frozen_lake_labeller', None)
+    ('ltlaux.envs.labelling:info_labeller', 'ltlaux.envs.labelling:frozen_lake_labeller', None)
     """
     import importlib
 

@@ -3,7 +3,7 @@
 The env needs ``Discrete`` actions; its observations are discrete (a ``Discrete`` space:
 the observation is the cell index) or hashable (mapped to cell indices as they are first
 seen; the Q tables grow). Dynamics may be stochastic. A labeller (``(obs, info) ->
-frozenset``, :mod:`ltlaux.labelling`) gives each step's letter.
+frozenset``, :mod:`ltlaux.envs.labelling`) gives each step's letter.
 
 At every real transition ``(s, a, s')`` every state of the policy bank is updated, in
 compiled code (:func:`ltlaux.learning.kernel.observe_packed`, one call per step); only the env's
@@ -42,7 +42,7 @@ from typing import Any
 import numpy as np
 
 from ltlaux.errors import ConfigError
-from ltlaux.labelling import as_letter, info_labeller, resolve_labeller
+from ltlaux.envs.labelling import as_letter, info_labeller, resolve_labeller
 from ltlaux.learning import kernel
 from ltlaux.learning.evaluation import Evaluation, Optimum
 from ltlaux.learning.product import PolicyBank, build_bank

@@ -141,7 +141,7 @@ class EarlyAcceptanceWarning(UserWarning):
 
     >>> import warnings
     >>> from ltlaux.learning import train
-    >>> from ltlaux.learning.examples import line_world
+    >>> from ltlaux.envs.examples import line_world
     >>> with warnings.catch_warnings(record=True) as caught:
     ...     warnings.simplefilter("always")
     ...     _ = train(line_world(3), "F goal", ["F goal & G !sofa", "F(goal & X[!] goal)"], steps=10)

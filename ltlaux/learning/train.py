@@ -74,7 +74,7 @@ def train(
     - ``target``, ``aux_tasks``: formulas, strings, objects with ``.formula``, DFAs or
       reward machines (anything with ``tables(letters)``, rewards per transition);
     - ``labeller``: ``(obs, info) -> frozenset`` of propositions (default
-      ``info["propositions"]``, see :mod:`ltlaux.labelling`); giving one means the step route;
+      ``info["propositions"]``, see :mod:`ltlaux.envs.labelling`); giving one means the step route;
     - ``route``: ``"auto"`` (exact arrays when the env has them and no wrapper changes
       its dynamics, else its ``step``), ``"arrays"`` or ``"step"``;
     - ``behaviour``: ``"epsilon-greedy"`` (on the target), ``"random"``, ``"round-robin"``,

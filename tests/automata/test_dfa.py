@@ -10,7 +10,7 @@ import spot
 from hypothesis import given, settings
 
 import automata
-from automata.dfa import DEFAULT_MAX_STATES
+from automata.compiler import DEFAULT_MAX_STATES
 from tests.automata.helpers import all_letters, count, equivalent_states, scaled
 from tests.automata.semantics import holds
 from tests.strategies import (

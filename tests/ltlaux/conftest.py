@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from ltlaux.embeddings import SentenceTransformerEncoder
+from ltlaux.generation.embeddings import SentenceTransformerEncoder
 
 
 @pytest.fixture(scope="session")

@@ -1,7 +1,7 @@
 """A reference BFS over a world's cells x a reward machine's states, for the peers' worlds' tests.
 
 Independent of the learner's compiled optima (``ltlaux.learning.evaluation``): the tests
-of ``ltlaux.office`` and ``ltlaux.craft`` compare the two.
+of ``ltlaux.envs.office_tasks`` and ``ltlaux.envs.craft_tasks`` compare the two.
 """
 
 from __future__ import annotations

@@ -12,7 +12,7 @@ from ltlaux.errors import ConfigError
 from ltlaux.experiments.claims import CLAIM_KEYS, VERDICTS, check_claims, decide, format_claims
 from ltlaux.experiments.report import claims_markdown, finite_json
 from ltlaux.experiments.stats import paired_not_worse
-from ltlaux.experiments.testing import toy_record
+from ltlaux.experiments.examples import toy_record
 
 HIGH = np.array([0.80, 0.85, 0.90, 0.82, 0.88])
 LOW = np.array([0.20, 0.25, 0.30, 0.22, 0.28])

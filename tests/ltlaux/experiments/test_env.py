@@ -15,7 +15,8 @@ import numpy as np
 import pytest
 
 from ltlaux.errors import ConfigError
-from ltlaux.experiments.paper import PaperConfig, auxiliary_sets, discover_objects, run_one, run_paper
+from ltlaux.experiments.config import PaperConfig
+from ltlaux.experiments.paper import auxiliary_sets, discover_objects, run_one, run_paper
 from tests.strictjson import strict_loads
 
 ROOMS = "tests.ltlaux.experiments.rooms:Rooms-v0"
@@ -38,7 +39,7 @@ def test_objects_of_an_env_without_catalogue_come_from_exploration():
 
 def test_experience_aux_tasks_swap_within_rooms():
     # a, b share the left room and c, d the right one: the successor features tell them apart
-    from ltlaux.context import ExperienceContext
+    from ltlaux.generation.context import ExperienceContext
 
     catalogue, experience = discover_objects(ROOMS_CFG, ROOMS_CFG.make_env(), seed=0)
     v = ExperienceContext(experience=experience).vectors(list(catalogue))
@@ -100,7 +101,7 @@ def test_office_step_route_returns_are_the_array_route_normalised_times_the_opti
                        explore_steps=2_000).with_changes(steps=20_000, eval_interval=5_000, q_init=2.0, gamma=0.9)
     aux = auxiliary_sets(base)[0]["taskexplore"]
     arrays = run_one("ours", 0, aux, base)
-    step = run_one("ours", 0, aux, base.with_changes(labeller="ltlaux.labelling:info_labeller"))
+    step = run_one("ours", 0, aux, base.with_changes(labeller="ltlaux.envs.labelling:info_labeller"))
     assert arrays.return_kind == "normalised" and step.return_kind == "discounted"
     assert arrays.optimal_steps[0] == 15 and step.optimal_steps[0] == -1
     assert arrays.target_return[-1] == pytest.approx(1.0)
@@ -129,7 +130,7 @@ def test_cli_env_args_reach_gymnasium_make(tmp_path, capsys):
     from ltlaux.cli import main
 
     code = main(["experiment", "paper", "--env", "FrozenLake-v1", "--env-arg", "is_slippery=false",
-                 "--labeller", "ltlaux.labelling:frozen_lake_labeller", "--task", "!hole U goal",
+                 "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller", "--task", "!hole U goal",
                  "--n-aux", "1", "--seeds", "1", "--conditions", "ours,single", "--steps", "3000",
                  "--eval-interval", "1000", "--explore-steps", "500", "--serial", "--no-progress", "--json",
                  "--out", str(tmp_path)])

@@ -8,7 +8,9 @@ import re
 import pytest
 
 from ltlaux.errors import ConfigError
-from ltlaux.experiments.paper import PaperConfig, RunRecord, parse_override, run_one
+from ltlaux.experiments.config import PaperConfig, parse_override
+from ltlaux.experiments.records import RunRecord
+from ltlaux.experiments.paper import run_one
 
 TINY = PaperConfig(seeds=1, n_aux=1, task="F(fridge & F stove)").with_changes(steps=6_000, eval_interval=2_000)
 
@@ -99,7 +101,7 @@ def test_cli_bad_override_is_one_line(capsys):
 
 
 def test_format_1_records_are_read():
-    from ltlaux.experiments.testing import toy_record
+    from ltlaux.experiments.examples import toy_record
 
     d = toy_record().to_json()
     for w in ("first", "last", "all"):
@@ -141,7 +143,7 @@ def test_best_vs_best_refuses_overlapping_seeds():
 
 
 def test_paper_context_reaches_generation_and_counts_the_exploration():
-    from ltlaux.embeddings import HashingEncoder
+    from ltlaux.generation.embeddings import HashingEncoder
     from ltlaux.experiments.paper import auxiliary_sets, context_steps, run_one
 
     cfg = PaperConfig().with_changes(seeds=1, n_aux=4, steps=2_000, eval_interval=1_000, context="experience",

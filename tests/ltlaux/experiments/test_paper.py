@@ -11,7 +11,8 @@ import pytest
 
 from ltlaux.errors import ConfigError
 from ltlaux.experiments.claims import check_claims
-from ltlaux.experiments.paper import CONDITIONS, PaperConfig, run_paper
+from ltlaux.experiments.config import CONDITIONS, PaperConfig
+from ltlaux.experiments.paper import run_paper
 from ltlaux.experiments.report import format_summary, write_outputs
 from ltlaux.experiments.stats import mean_ci, paired_not_worse, welch
 from ltlaux.experiments.sweep import run_jobs
@@ -21,7 +22,7 @@ SMALL = PaperConfig(seeds=2, n_aux=4).with_changes(steps=30_000, eval_interval=1
 
 @pytest.fixture(scope="module")
 def encoder():
-    from ltlaux.embeddings import default_encoder
+    from ltlaux.generation.embeddings import default_encoder
 
     return default_encoder()
 
@@ -148,7 +149,7 @@ def test_cli_reports_bad_condition_in_one_line(capsys):
 
 
 def test_aux_breakdown_splits_tasks_by_length_and_zone(serial, tmp_path):
-    from ltlaux.experiments.paper import aux_task_rows
+    from ltlaux.experiments.records import aux_task_rows
 
     files = write_outputs(serial, tmp_path, clusters=False)
     data = json.loads(Path(files["results"]).read_text())

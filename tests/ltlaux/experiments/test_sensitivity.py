@@ -7,9 +7,9 @@ import re
 
 import pytest
 
-from ltlaux.embeddings import HashingEncoder
+from ltlaux.generation.embeddings import HashingEncoder
 from ltlaux.errors import ConfigError
-from ltlaux.experiments.paper import PaperConfig
+from ltlaux.experiments.config import PaperConfig
 from ltlaux.experiments.report import finite_json
 from ltlaux.experiments.sensitivity import SensitivityGrid, format_phase_table, run_sensitivity, write_sensitivity
 

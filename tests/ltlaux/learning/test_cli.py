@@ -47,12 +47,12 @@ def test_user_errors_are_one_line(capsys):
 
 
 def test_aux_from_generate_with_the_hashing_encoder(capsys, monkeypatch):
-    import ltlaux.embeddings
+    import ltlaux.generation.embeddings
 
     def no_minilm(*args, **kwargs):
         raise AssertionError("MiniLM must not load with --encoder hashing")
 
-    monkeypatch.setattr(ltlaux.embeddings.SentenceTransformerEncoder, "__init__", no_minilm)
+    monkeypatch.setattr(ltlaux.generation.embeddings.SentenceTransformerEncoder, "__init__", no_minilm)
     code = main(["train", "F(fridge & F stove)", "--aux-from-generate", "3", "--encoder", "hashing",
                  "--steps", "2000", "--no-progress", "--json"])
     assert code == 0
@@ -97,7 +97,7 @@ def test_train_on_any_gymnasium_env_with_a_labeller(capsys):
 def test_train_env_args_reach_gymnasium_make(capsys):
     # not slippery: the greedy policy reaches the goal in the shortest 6 steps
     code = main(["train", "!hole U goal", "--env", "FrozenLake-v1", "--env-arg", "is_slippery=false",
-                 "--labeller", "ltlaux.labelling:frozen_lake_labeller", "--behaviour", "random",
+                 "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller", "--behaviour", "random",
                  "--steps", "5000", "--no-progress", "--json"])
     report = strict_loads(capsys.readouterr().out)
     assert code == 0 and report["route"] == "step" and report["tasks"][0]["final_success"] is True
@@ -106,7 +106,7 @@ def test_train_env_args_reach_gymnasium_make(capsys):
 def test_train_generates_aux_tasks_on_an_env_without_catalogue(capsys):
     # the objects come from an exploration (its propositions), the similarity from the experience context
     code = main(["train", "!hole U goal", "--env", "FrozenLake-v1", "--env-arg", "is_slippery=false",
-                 "--labeller", "ltlaux.labelling:frozen_lake_labeller", "--aux-from-generate", "1", "--aux-random", "1",
+                 "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller", "--aux-from-generate", "1", "--aux-random", "1",
                  "--explore-steps", "500", "--steps", "2000", "--no-progress", "--json"])
     report = strict_loads(capsys.readouterr().out)
     assert code == 0

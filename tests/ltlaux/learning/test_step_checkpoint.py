@@ -11,7 +11,7 @@ import pytest
 
 import homegrid  # noqa: F401  (registers HomeGrid-v0)
 from ltlaux.errors import CheckpointError
-from ltlaux.labelling import frozen_lake_labeller
+from ltlaux.envs.labelling import frozen_lake_labeller
 from ltlaux.learning import TrainConfig, Trainer, resume, train
 from tests.strictjson import strict_loads
 
@@ -94,7 +94,7 @@ def test_cli_checkpoints_and_resumes_a_step_run(tmp_path, capsys):
 
     path = tmp_path / "lake.ckpt"
     common = ["--env", "FrozenLake-v1", "--no-progress", "--json"]
-    assert main(["train", LAKE, "--labeller", "ltlaux.labelling:frozen_lake_labeller", "--behaviour", "random",
+    assert main(["train", LAKE, "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller", "--behaviour", "random",
                  "--steps", "2000", "--checkpoint", str(path), *common]) == 0
     first = strict_loads(capsys.readouterr().out)
     assert main(["train", "--resume", str(path), "--steps", "4000", *common]) == 0
@@ -107,12 +107,12 @@ def test_cli_resume_refuses_another_labeller(tmp_path, capsys):
     from ltlaux.cli import main
 
     path = tmp_path / "lake.ckpt"
-    assert main(["train", LAKE, "--env", "FrozenLake-v1", "--labeller", "ltlaux.labelling:frozen_lake_labeller",
+    assert main(["train", LAKE, "--env", "FrozenLake-v1", "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller",
                  "--steps", "500", "--checkpoint", str(path), "--no-progress", "--json"]) == 0
     capsys.readouterr()
     assert main(["train", "--resume", str(path), "--env", "FrozenLake-v1", "--labeller",
-                 "ltlaux.labelling:frozen_lake_8x8_labeller", "--steps", "1000", "--no-progress"]) == 2
+                 "ltlaux.envs.labelling:frozen_lake_8x8_labeller", "--steps", "1000", "--no-progress"]) == 2
     assert capsys.readouterr().err.strip() == (
         "ltlaux train: error: expected --resume to continue the saved run unchanged, got --labeller "
-        "ltlaux.labelling:frozen_lake_8x8_labeller (saved ltlaux.labelling:frozen_lake_labeller) "
+        "ltlaux.envs.labelling:frozen_lake_8x8_labeller (saved ltlaux.envs.labelling:frozen_lake_labeller) "
         "(start a new run to change them)")

@@ -12,7 +12,7 @@ import pytest
 import homegrid
 import ltlaux
 from ltlaux.errors import ConfigError
-from ltlaux.labelling import frozen_lake_labeller
+from ltlaux.envs.labelling import frozen_lake_labeller
 from ltlaux.learning import TrainConfig, train
 from tests.ltlaux.learning.worlds import LineEnv, TwoRewardMachine, line_world
 

@@ -8,7 +8,7 @@ import pathlib
 import pytest
 
 import homegrid
-import ltlaux.generate
+import ltlaux.generation.generate
 from ltlaux.errors import GenerationError
 
 SCRIPT = pathlib.Path(__file__).resolve().parents[3] / "benchmarks" / "throughput.py"
@@ -27,7 +27,7 @@ def broken_generator(monkeypatch):
     def fail(*args, **kwargs):
         raise GenerationError("expected a working generator, got a test double")
 
-    monkeypatch.setattr(ltlaux.generate, "generate_auxiliary_tasks", fail)
+    monkeypatch.setattr(ltlaux.generation.generate, "generate_auxiliary_tasks", fail)
 
 
 def test_generator_failure_fails_the_benchmark_by_default(throughput, broken_generator):
@@ -45,9 +45,9 @@ def test_allow_fallback_uses_random_tasks_and_says_so(throughput, broken_generat
 
 
 def test_working_generator_is_used(throughput):
-    from ltlaux.embeddings import HashingEncoder
+    from ltlaux.generation.embeddings import HashingEncoder
 
-    real = ltlaux.generate.generate_auxiliary_tasks
+    real = ltlaux.generation.generate.generate_auxiliary_tasks
     calls = []
 
     def fast(*args, **kwargs):       # the hashing encoder keeps the test fast (no MiniLM)
@@ -55,7 +55,7 @@ def test_working_generator_is_used(throughput):
         return real(*args, **{**kwargs, "encoder": HashingEncoder()})
 
     mp = pytest.MonkeyPatch()
-    mp.setattr(ltlaux.generate, "generate_auxiliary_tasks", fast)
+    mp.setattr(ltlaux.generation.generate, "generate_auxiliary_tasks", fast)
     try:
         tasks, source, fallback = throughput.aux_tasks(homegrid.make(), 5)
     finally:

@@ -8,8 +8,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from ltlaux.learning.examples import line_world
-from ltlaux.learning.sources import ArrayWorld
+from ltlaux.envs.examples import line_world
+from ltlaux.envs.arrays import ArrayWorld
 
 __all__ = ["ArrayWorld", "LineEnv", "LineTask", "TwoRewardMachine", "line_world"]
 
@@ -108,4 +108,4 @@ class TwoRewardMachine:
         return "two-reward machine"
 
 
-from ltlaux.labelling import frozen_lake_labeller  # noqa: E402,F401  (the CLI tests name it here)
+from ltlaux.envs.labelling import frozen_lake_labeller  # noqa: E402,F401  (the CLI tests name it here)

@@ -1,0 +1,180 @@
+"""Import paths that moved, in one table: the old path keeps working and warns with the new one.
+
+The package was reorganised so that its tree shows the method (``docs/layout.md``):
+``ltlaux.generation`` (contexts, embeddings, clustering, templates, equation (5),
+baselines), ``ltlaux.learning`` (one pipeline, with ``tabular/`` and ``deep/`` beneath
+it), ``ltlaux.envs`` (labellers, wrappers, env loading, the peers' task suites, example
+worlds). Every import path of the old layout still works for one release:
+
+- :data:`MODULES`: an old module path and the module that now holds its contents.
+  Importing the old path emits a :class:`DeprecationWarning` naming the new one and
+  gives a stand-in module whose attributes are looked up in the new module;
+- :data:`NAMES`: a name that left its module (or whose module was split), and where it
+  is now (``"module:attribute"``). Old module paths look their names up here first, and
+  a module that lost names answers for them through :func:`getattr_for` (PEP 562).
+
+Nothing else in the package re-exports a name from another module.
+
+>>> import sys, warnings
+>>> _ = sys.modules.pop("ltlaux.generate", None)     # as in a fresh process
+>>> with warnings.catch_warnings(record=True) as caught:
+...     warnings.simplefilter("always")
+...     from ltlaux.generate import random_swap_tasks
+>>> for w in caught: print(w.category.__name__, w.message)
+DeprecationWarning ltlaux.generate moved to ltlaux.generation.generate (the old path works for one release)
+DeprecationWarning ltlaux.generate.random_swap_tasks moved to ltlaux.generation.baselines.random_swap_tasks
+>>> random_swap_tasks.__module__
+'ltlaux.generation.baselines'
+"""
+
+from __future__ import annotations
+
+import importlib
+import importlib.abc
+import importlib.machinery
+import sys
+import types
+import warnings
+from collections.abc import Callable
+from typing import Any
+
+__all__ = ["MODULES", "NAMES", "getattr_for", "install", "resolve"]
+
+#: Old module path -> the module that now holds what it held.
+MODULES: dict[str, str] = {
+    "ltlaux.labelling": "ltlaux.envs.labelling",
+    "ltlaux.environments": "ltlaux.envs.loading",
+    "ltlaux.wrappers": "ltlaux.envs.wrappers",
+    "ltlaux.office": "ltlaux.envs.office_tasks",
+    "ltlaux.craft": "ltlaux.envs.craft_tasks",
+    "ltlaux.learning.examples": "ltlaux.envs.examples",
+    "ltlaux.descriptions": "ltlaux.generation.descriptions",
+    "ltlaux.embeddings": "ltlaux.generation.embeddings",
+    "ltlaux.embedding_cache": "ltlaux.generation.embedding_cache",
+    "ltlaux.experience": "ltlaux.generation.experience",
+    "ltlaux.context": "ltlaux.generation.context",
+    "ltlaux.clustering": "ltlaux.generation.clustering",
+    "ltlaux.template": "ltlaux.generation.template",
+    "ltlaux.generate": "ltlaux.generation.generate",
+    "ltlaux.baselines": "ltlaux.generation.baselines",
+    "ltlaux.experiments.testing": "ltlaux.experiments.examples",
+}
+
+#: ``(old module, name)`` -> ``"new.module:name"`` for names that left their module.
+NAMES: dict[tuple[str, str], str] = {
+    # equation (5) and the baselines are two modules now; generate no longer re-exports them
+    ("ltlaux.generate", "random_sequential_tasks"): "ltlaux.generation.baselines:random_sequential_tasks",
+    ("ltlaux.generate", "random_swap_tasks"): "ltlaux.generation.baselines:random_swap_tasks",
+    ("ltlaux.generate", "sequence_formula"): "ltlaux.generation.baselines:sequence_formula",
+    ("ltlaux.environments", "discover_catalogue"): "ltlaux.generation.discovery:discover_catalogue",
+    # the paper experiment's configuration and records have modules of their own
+    ("ltlaux.experiments.paper", "CONDITIONS"): "ltlaux.experiments.config:CONDITIONS",
+    ("ltlaux.experiments.paper", "CONTEXTS"): "ltlaux.experiments.config:CONTEXTS",
+    ("ltlaux.experiments.paper", "DEEP_BUDGET"): "ltlaux.experiments.config:DEEP_BUDGET",
+    ("ltlaux.experiments.paper", "FAST"): "ltlaux.experiments.config:FAST",
+    ("ltlaux.experiments.paper", "FOOD_TASK"): "ltlaux.experiments.config:FOOD_TASK",
+    ("ltlaux.experiments.paper", "OVERRIDABLE"): "ltlaux.experiments.config:OVERRIDABLE",
+    ("ltlaux.experiments.paper", "PAPER_TRAIN"): "ltlaux.experiments.config:PAPER_TRAIN",
+    ("ltlaux.experiments.paper", "fast_config"): "ltlaux.experiments.config:fast_config",
+    ("ltlaux.experiments.paper", "parse_override"): "ltlaux.experiments.config:parse_override",
+    ("ltlaux.experiments.paper", "AUX_GROUPS"): "ltlaux.experiments.records:AUX_GROUPS",
+    ("ltlaux.experiments.paper", "RECORD_FORMAT"): "ltlaux.experiments.records:RECORD_FORMAT",
+    ("ltlaux.experiments.paper", "aux_breakdown"): "ltlaux.experiments.records:aux_breakdown",
+    ("ltlaux.experiments.paper", "aux_task_rows"): "ltlaux.experiments.records:aux_task_rows",
+    ("ltlaux.learning", "ArrayWorld"): "ltlaux.envs.arrays:ArrayWorld",
+    ("ltlaux.learning.sources", "ArrayWorld"): "ltlaux.envs.arrays:ArrayWorld",
+    ("ltlaux.learning.examples", "ArrayWorld"): "ltlaux.envs.arrays:ArrayWorld",
+}
+
+
+def resolve(target: str) -> Any:
+    """The object a ``"module:attribute"`` entry of :data:`NAMES` names.
+
+    >>> resolve("ltlaux.envs.arrays:ArrayWorld").__name__
+    'ArrayWorld'
+    """
+    module, _, attribute = target.partition(":")
+    obj: Any = importlib.import_module(module)
+    for part in attribute.split("."):
+        obj = getattr(obj, part)
+    return obj
+
+
+def _moved_name(module: str, name: str) -> Any:
+    target = NAMES[(module, name)]
+    new_module, _, attribute = target.partition(":")
+    warnings.warn(f"{module}.{name} moved to {new_module}.{attribute}", DeprecationWarning, stacklevel=3)
+    return resolve(target)
+
+
+def getattr_for(module: str) -> Callable[[str], Any]:
+    """A module-level ``__getattr__`` (PEP 562) for ``module``: its moved names, warned.
+
+    >>> import warnings, ltlaux.learning as L
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     _ = L.ArrayWorld
+    >>> str(caught[0].message)
+    'ltlaux.learning.ArrayWorld moved to ltlaux.envs.arrays.ArrayWorld'
+    """
+
+    def __getattr__(name: str) -> Any:
+        if (module, name) in NAMES:
+            return _moved_name(module, name)
+        raise AttributeError(f"module {module!r} has no attribute {name!r}")
+
+    return __getattr__
+
+
+class _MovedModule(types.ModuleType):
+    """What an old module path imports as: its names come from :data:`NAMES`, else the new module."""
+
+    def __init__(self, old: str, new: str) -> None:
+        super().__init__(old, f"Moved to {new}; this path works for one release.")
+        self.__path__: list[str] = []          # so that old sub-module paths can be imported below it
+        self._ltlaux_new = new
+
+    def __getattr__(self, name: str) -> Any:
+        if name.startswith("__"):
+            raise AttributeError(name)
+        old = self.__name__
+        if (old, name) in NAMES:
+            value = _moved_name(old, name)
+        else:
+            value = getattr(importlib.import_module(self._ltlaux_new), name)
+        setattr(self, name, value)        # looked up (and warned) once
+        return value
+
+    def __dir__(self) -> list[str]:
+        names = {n for (m, n) in NAMES if m == self.__name__}
+        return sorted(names | set(dir(importlib.import_module(self._ltlaux_new))))
+
+
+class _Finder(importlib.abc.MetaPathFinder, importlib.abc.Loader):
+    """Finds the old module paths of :data:`MODULES`."""
+
+    def find_spec(self, fullname: str, path: Any = None, target: Any = None) -> importlib.machinery.ModuleSpec | None:
+        if fullname not in MODULES:
+            return None
+        return importlib.machinery.ModuleSpec(fullname, self, is_package=True)
+
+    def create_module(self, spec: importlib.machinery.ModuleSpec) -> types.ModuleType:
+        return _MovedModule(spec.name, MODULES[spec.name])
+
+    def exec_module(self, module: types.ModuleType) -> None:
+        new = MODULES[module.__name__]
+        warnings.warn(f"{module.__name__} moved to {new} (the old path works for one release)",
+                      DeprecationWarning, stacklevel=2)
+
+
+_FINDER = _Finder()
+
+
+def install() -> None:
+    """Put the finder of the old paths on ``sys.meta_path`` (once; ``import ltlaux`` does it).
+
+    >>> install(); sum(isinstance(f, _Finder) for f in sys.meta_path)
+    1
+    """
+    if not any(isinstance(f, _Finder) for f in sys.meta_path):
+        sys.meta_path.append(_FINDER)

@@ -1,0 +1,139 @@
+"""Reaching a user's environment and labeller by name: ``--env ENV_ID``, ``--env-arg``, ``--labeller``.
+
+The command line (``ltlaux train`` and ``ltlaux experiment paper``) and the paper
+experiment's workers name an environment by its Gymnasium id and a labeller by
+``module:function``; these functions turn the names into objects. Nothing is evaluated:
+modules are imported with :mod:`importlib`, ``KEY=VALUE`` arguments are parsed.
+
+An environment without an object catalogue (anything but homegrid's) gets one from what
+an exploration saw (:func:`observed_catalogue`): one object per proposition, with no
+zone and its name as its only text.
+
+>>> env = make_env("FrozenLake-v1", {"is_slippery": False})
+>>> env.spec.id, env.spec.kwargs["is_slippery"]
+('FrozenLake-v1', False)
+>>> load_labeller("ltlaux.envs.labelling:info_labeller").__name__
+'info_labeller'
+"""
+
+from __future__ import annotations
+
+import importlib
+import math
+from collections.abc import Iterable, Mapping
+from typing import Any
+
+from ltlaux.errors import ConfigError
+
+__all__ = ["env_catalogue", "load_labeller", "make_env", "observed_catalogue", "parse_env_arg"]
+
+
+def load_labeller(spec: str, flag: str = "--labeller") -> Any:
+    """The function named by ``module:function`` (imported with :mod:`importlib`, never evaluated).
+
+    >>> load_labeller("ltlaux.envs.labelling")
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected --labeller MODULE:FUNCTION, got 'ltlaux.envs.labelling'
+    >>> load_labeller("ltlaux.envs.labelling:no_such_thing")
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected a callable no_such_thing in module ltlaux.envs.labelling, got none
+    """
+    module_name, sep, attr = str(spec).partition(":")
+    if not sep or not module_name or not attr or not all(part.isidentifier() for part in attr.split(".")):
+        raise ConfigError(f"expected {flag} MODULE:FUNCTION, got {spec!r}")
+    try:
+        target: Any = importlib.import_module(module_name)
+    except ImportError as exc:
+        raise ConfigError(f"expected an importable module {module_name}, got {type(exc).__name__}: {exc}") from None
+    for part in attr.split("."):
+        target = getattr(target, part, None)
+    if not callable(target):
+        got = "none" if target is None else type(target).__name__
+        raise ConfigError(f"expected a callable {attr} in module {module_name}, got {got}")
+    return target
+
+
+def parse_env_arg(text: str) -> tuple[str, Any]:
+    """One ``KEY=VALUE`` keyword for ``gymnasium.make`` (``--env-arg``), parsed, never evaluated.
+
+    ``true``/``false`` are booleans, ``none`` is ``None``, numbers are numbers, anything
+    else is a string.
+
+    >>> parse_env_arg("is_slippery=false"), parse_env_arg("map_name=8x8"), parse_env_arg("size=5")
+    (('is_slippery', False), ('map_name', '8x8'), ('size', 5))
+    >>> parse_env_arg("slippery")
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected --env-arg KEY=VALUE with KEY a Python identifier, got 'slippery'
+    """
+    key, sep, value = str(text).partition("=")
+    key, value = key.strip(), value.strip()
+    if not sep or not key.isidentifier():
+        raise ConfigError(f"expected --env-arg KEY=VALUE with KEY a Python identifier, got {text!r}")
+    lowered = value.lower()
+    if lowered in ("true", "false"):
+        return key, lowered == "true"
+    if lowered == "none":
+        return key, None
+    for kind in (int, float):
+        try:
+            number = kind(value)
+        except ValueError:
+            continue
+        if isinstance(number, float) and not math.isfinite(number):
+            break
+        return key, number
+    return key, value
+
+
+def make_env(env_id: str, kwargs: Mapping[str, Any] | Iterable[tuple[str, Any]] = ()) -> Any:
+    """``gymnasium.make(env_id, **kwargs)``, with homegrid's environments registered first.
+
+    >>> make_env("NoSuchEnv-v0")
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected a registered Gymnasium environment, got 'NoSuchEnv-v0' (NameNotFound)
+    >>> make_env("FrozenLake-v1", {"colour": "red"})    # doctest: +ELLIPSIS
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected keywords that FrozenLake-v1 takes, got {'colour': 'red'} (TypeError: ...)
+    """
+    import gymnasium
+
+    import homegrid  # noqa: F401  (registers HomeGrid-v0, OfficeWorld-v0, CraftWorld-v0)
+
+    arguments = dict(kwargs)
+    try:
+        return gymnasium.make(env_id, **arguments)
+    except gymnasium.error.Error as exc:
+        raise ConfigError(f"expected a registered Gymnasium environment, got {env_id!r} ({type(exc).__name__})") from None
+    except TypeError as exc:
+        raise ConfigError(f"expected keywords that {env_id} takes, got {arguments!r} (TypeError: {exc})") from None
+
+
+def observed_catalogue(propositions: Iterable[str]) -> Any:
+    """A catalogue (``homegrid.Catalogue``) of one object per proposition, with no zone.
+
+    An object's description is its name with spaces for underscores: there is nothing
+    else to say about it. Objects are sorted by name.
+
+    >>> cat = observed_catalogue({"goal", "hole", "coffee_machine"})
+    >>> cat.names, cat["coffee_machine"].description, cat["goal"].zone
+    (('coffee_machine', 'goal', 'hole'), 'coffee machine', '')
+    """
+    from homegrid import Catalogue, ObjectSpec
+
+    return Catalogue([ObjectSpec(p, "", "", p.replace("_", " ")) for p in sorted(set(propositions))])
+
+
+def env_catalogue(env: Any) -> Any | None:
+    """The env's own object catalogue (homegrid's ``env.unwrapped.catalogue``), or ``None``.
+
+    >>> import homegrid
+    >>> len(env_catalogue(homegrid.make())) > 40, env_catalogue(make_env("FrozenLake-v1"))
+    (True, None)
+    """
+    catalogue = getattr(getattr(env, "unwrapped", env), "catalogue", None)
+    return catalogue if catalogue is not None and hasattr(catalogue, "names") else None

@@ -1,0 +1,131 @@
+"""The task-conditioned Q-network: ``Q(observation features, automaton state) -> |A| values``.
+
+The automaton state (one of the merged non-terminal states of every task, see
+:class:`ltlaux.learning.deep.relabel.StateSpace`) enters through a learned embedding added to the
+first layer, which is exactly a linear layer over ``[features, one-hot(state)]``.
+Initialisation draws from a ``torch.Generator`` seeded by the caller (no global state).
+
+>>> import torch
+>>> net = QNetwork(feature_dim=3, num_states=2, num_actions=4, hidden=(8,), seed=0)
+>>> net(torch.zeros(5, 3), torch.tensor([0, 1, 0, 1, 1])).shape
+torch.Size([5, 4])
+"""
+
+from __future__ import annotations
+
+import math
+
+import torch
+from torch import nn
+
+__all__ = ["QNetwork", "Adam"]
+
+
+class QNetwork(nn.Module):
+    """An MLP over ``[features, one-hot(state)]`` with ReLU hidden layers.
+
+    >>> a = QNetwork(2, 3, 4, hidden=(16, 16), seed=7); b = QNetwork(2, 3, 4, hidden=(16, 16), seed=7)
+    >>> all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values()))
+    True
+    """
+
+    def __init__(self, feature_dim: int, num_states: int, num_actions: int, hidden: tuple[int, ...] = (256, 256),
+                 seed: int = 0, sparse: bool = False) -> None:
+        super().__init__()
+        g = torch.Generator().manual_seed(int(seed))
+        width = hidden[0]
+        #: ``sparse``: the input is the positions of the ones of a one-hot feature
+        #: vector, ``(N, k)`` long, looked up (the same function as the dense layer)
+        self.sparse = bool(sparse)
+        self.obs_in: nn.Module = nn.Embedding(feature_dim, width) if sparse else nn.Linear(feature_dim, width)
+        if sparse:
+            self.obs_bias = nn.Parameter(torch.zeros(width))
+        self.state_in = nn.Embedding(max(num_states, 1), width)
+        layers: list[nn.Module] = []
+        for a, b in zip(hidden[:-1], hidden[1:]):
+            layers += [nn.ReLU(), nn.Linear(a, b)]
+        layers += [nn.ReLU(), nn.Linear(hidden[-1], num_actions)]
+        self.body = nn.Sequential(*layers)
+        # PyTorch's default Linear initialisation, drawn from our generator; the
+        # embedding is the one-hot block of the first layer, so the same bound
+        fan_in = feature_dim + max(num_states, 1)
+        bound = 1.0 / math.sqrt(fan_in)
+        with torch.no_grad():
+            w = torch.empty(width, feature_dim).uniform_(-bound, bound, generator=g)   # the dense layout
+            self.obs_in.weight.copy_(w.T if sparse else w)
+            (self.obs_bias if sparse else self.obs_in.bias).uniform_(-bound, bound, generator=g)
+            self.state_in.weight.uniform_(-bound, bound, generator=g)
+            for m in self.body:
+                if isinstance(m, nn.Linear):
+                    b = 1.0 / math.sqrt(m.in_features)
+                    m.weight.uniform_(-b, b, generator=g)
+                    m.bias.uniform_(-b, b, generator=g)
+
+    def forward(self, features: torch.Tensor, states: torch.Tensor) -> torch.Tensor:
+        """Q-values ``(N, A)`` of ``features (N, F)`` (or ``(N, k)`` positions when sparse)
+        in automaton ``states (N,)`` (long).
+
+        >>> dense = QNetwork(4, 1, 2, hidden=(3,), seed=1); sparse = QNetwork(4, 1, 2, hidden=(3,), seed=1, sparse=True)
+        >>> x = torch.tensor([[0.0, 0.0, 1.0, 0.0]]); u = torch.tensor([0])
+        >>> torch.allclose(dense(x, u), sparse(torch.tensor([[2]]), u))
+        True
+        """
+        if self.sparse:
+            h = self.obs_in(features).sum(dim=1) + self.obs_bias
+        else:
+            h = self.obs_in(features)
+        return self.body(h + self.state_in(states))
+
+
+class Adam:
+    """Adam (Kingma and Ba; the update of ``torch.optim.Adam`` without weight decay or
+    AMSGrad), written out so that importing it does not load ``torch._dynamo`` (which
+    ``torch.optim`` does on first use, seconds of start-up on a busy CPU).
+
+    >>> p = torch.nn.Parameter(torch.tensor([1.0])); opt = Adam([p], lr=0.1)
+    >>> (p ** 2).sum().backward(); opt.step(); round(float(p.detach()), 4)
+    0.9
+    >>> again = Adam([torch.nn.Parameter(torch.tensor([0.9]))], lr=0.1); again.load_state_dict(opt.state_dict())
+    >>> again.t, torch.equal(again.m[0], opt.m[0])
+    (1, True)
+    """
+
+    def __init__(self, params: list[torch.nn.Parameter] | object, lr: float = 1e-3, betas: tuple[float, float] = (0.9, 0.999),
+                 eps: float = 1e-8) -> None:
+        self.params = list(params)  # type: ignore[call-overload]
+        self.lr, self.betas, self.eps = float(lr), (float(betas[0]), float(betas[1])), float(eps)
+        self.m = [torch.zeros_like(p) for p in self.params]
+        self.v = [torch.zeros_like(p) for p in self.params]
+        self.t = 0
+
+    def zero_grad(self) -> None:
+        """Drop the gradients."""
+        for p in self.params:
+            p.grad = None
+
+    @torch.no_grad()
+    def step(self) -> None:
+        """One Adam step on every parameter that has a gradient."""
+        self.t += 1
+        b1, b2 = self.betas
+        c1, c2 = 1.0 - b1 ** self.t, 1.0 - b2 ** self.t
+        for p, m, v in zip(self.params, self.m, self.v):
+            if p.grad is None:
+                continue
+            g = p.grad
+            m.mul_(b1).add_(g, alpha=1.0 - b1)
+            v.mul_(b2).addcmul_(g, g, value=1.0 - b2)
+            denom = (v.sqrt() / math.sqrt(c2)).add_(self.eps)
+            p.addcdiv_(m, denom, value=-self.lr / c1)
+
+    def state_dict(self) -> dict[str, object]:
+        """Moments and step count (tensors copied)."""
+        return {"m": [x.clone() for x in self.m], "v": [x.clone() for x in self.v], "t": self.t}
+
+    def load_state_dict(self, state: dict[str, object]) -> None:
+        """Restore :meth:`state_dict` output."""
+        for dst, src in zip(self.m, state["m"]):  # type: ignore[call-overload]
+            dst.copy_(src)
+        for dst, src in zip(self.v, state["v"]):  # type: ignore[call-overload]
+            dst.copy_(src)
+        self.t = int(state["t"])  # type: ignore[call-overload]

@@ -1,0 +1,19 @@
+"""The first example of docs/deep.md runs (with a smaller budget) and means what it says."""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[4]
+
+
+def test_the_docs_example_runs() -> None:
+    text = (ROOT / "docs" / "deep.md").read_text(encoding="utf-8")
+    block = re.search(r"```python\n(.*?)```", text, re.S).group(1)
+    assert "steps=30_000" in block
+    namespace: dict = {}
+    exec(block.replace("steps=30_000", "steps=1_200"), namespace)
+    run = namespace["run"]
+    assert run.steps == 1_200 and len(run.tasks) == 21 and run.automaton_states == 35
+    assert run.optimal_steps[0] == 7 and run.relabelled == 1_200 * 35
