@@ -18,10 +18,11 @@ behaviour task's current automaton state; everything else equal. The figure
 steps, per seed and mean.
 
 Part 3 -- throughput at 21 tasks, on the built-in house with the paper's food task and
-20 TaskExplore tasks: environment steps/s and relabelled transitions/s while collecting
-only (no network update), and the cost of relabelling-and-storing one step against
-one network update (batch 128, as in part 1), measured in the same run (medians of
-``--repeats``).
+20 TaskExplore tasks: environment steps/s and counterfactual rows/s while collecting
+only (no network update), the pipeline's cost per step beyond the env's own ``step``
+against one network update (batch 128, as in part 1), measured in the same run (medians
+of ``--repeats``). Each real transition is stored once; its rows for every automaton
+state are read from the state space's tables when a minibatch is drawn.
 
 Usage::
 
@@ -66,19 +67,21 @@ def deep_run(seed: int, relabel: str, args: argparse.Namespace) -> dict[str, Any
     """One deep run in the kitchen; curves of optimal tasks."""
     import torch
 
-    from ltlaux.learning.deep import DeepConfig, train_deep
+    import ltlaux
     from ltlaux.envs.examples import kitchen
+    from ltlaux.learning import DeepConfig
 
     torch.set_num_threads(1)
     env = kitchen()
     aux = _aux(args.target, env, args.aux)
     cfg = DeepConfig(steps=args.steps, eval_interval=args.eval_interval, gamma=args.gamma, horizon=args.horizon,
                      hidden=(128, 128), batch_size=128, relabel=relabel, seed=seed)
-    run = train_deep(env, args.target, aux, args.behaviour, config=cfg)
+    run = ltlaux.train(env, args.target, aux, behaviour=args.behaviour, config=cfg)
     opt = np.array(run.optimal_steps)
     optimal = run.curves.success & (run.curves.lengths == opt[None, :])
     return _summary(f"deep ({relabel})", seed, run.curves.steps.tolist(), optimal, run.seconds,
-                    {"relabelled": run.relabelled, "timing": run.timing, "automaton_states": run.automaton_states})
+                    {"relabelled": run.stats["relabelled"], "timing": run.stats["timing"],
+                     "automaton_states": run.bank.num_states})
 
 
 def tabular_run(seed: int, args: argparse.Namespace) -> dict[str, Any]:
@@ -94,7 +97,7 @@ def tabular_run(seed: int, args: argparse.Namespace) -> dict[str, Any]:
                              alpha=1.0, epsilon=0.1, seed=seed)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        run = ltlaux.train(env, args.target, aux, args.behaviour, config=cfg)
+        run = ltlaux.train(env, args.target, aux, behaviour=args.behaviour, config=cfg)
     optimal = np.isclose(np.nan_to_num(run.curves.normalised_return, nan=0.0), 1.0)
     return _summary("tabular", seed, run.curves.steps.tolist(), optimal, run.seconds, {})
 
@@ -117,53 +120,63 @@ def throughput(args: argparse.Namespace) -> dict[str, Any]:
     import torch
 
     import homegrid
-    from ltlaux.learning.deep import DeepConfig, DeepTrainer
+    from ltlaux.learning import DeepConfig, Trainer
 
     torch.set_num_threads(1)
     env = homegrid.make()
     aux = _aux(PAPER_TASK, env, 20)
     steps = args.throughput_steps
-    collect, rows, relabel_us, update_ms, env_us = [], [], [], [], []
+    collect, rows, store_us, update_ms, env_us = [], [], [], [], []
     states = 0
     for r in range(args.repeats):
+        bare = homegrid.make()
+        bare.reset(seed=r)
+        rng = np.random.default_rng(r)
+        actions = rng.integers(0, 4, steps).tolist()
+        began = time.perf_counter()
+        for a in actions:                                   # the env alone, random actions
+            _, _, _, truncated, _ = bare.step(a)
+            if truncated:
+                bare.reset()
+        env_us.append((time.perf_counter() - began) / steps * 1e6)
         cfg = DeepConfig(steps=steps, eval_interval=10**9, learning_starts=10**9, hidden=(128, 128), batch_size=128,
                          seed=r, buffer_size=steps)
-        t = DeepTrainer.create(env, PAPER_TASK, aux, "random", cfg)
-        states = t.space.num_states
+        t = Trainer.create(env, PAPER_TASK, aux, "random", cfg)
+        states = t.bank.num_states
         began = time.perf_counter()
         t.advance(steps)
         wall = time.perf_counter() - began
         collect.append(steps / wall)
-        rows.append(t.relabelled / wall)
-        relabel_us.append(t.timing["relabel"] / steps * 1e6)
-        env_us.append(t.timing["env"] / steps * 1e6)
+        rows.append(t.learner.stats()["relabelled"] / wall)
+        store_us.append(max(wall / steps * 1e6 - env_us[-1], 0.0))
         n_updates = args.updates
         began = time.perf_counter()
         for _ in range(n_updates):
-            t._update()
+            t.learner._update()
         update_ms.append((time.perf_counter() - began) / n_updates * 1e3)
     med = statistics.median
     return {
         "tasks": 21, "automaton_states": states, "steps": steps, "repeats": args.repeats,
         "env_steps_per_s": med(collect), "relabelled_per_s": med(rows),
-        "env_step_us": med(env_us), "relabel_store_us": med(relabel_us), "update_ms": med(update_ms),
-        "update_over_relabel": med(update_ms) * 1e3 / med(relabel_us),
+        "env_step_us": med(env_us), "relabel_store_us": med(store_us), "update_ms": med(update_ms),
+        "update_over_relabel": med(update_ms) * 1e3 / max(med(store_us), 1e-9),
     }
 
 
 def relabel_costs(args: argparse.Namespace) -> dict[str, Any]:
-    """Relabelled transitions/s of the vectorised relabel-and-store against a per-state
-    Python loop in the style of CRM implementations (reward_machines' ``_get_crm_experience``,
-    pycrm's ``generate_counterfactual_experience``: for each automaton state, step its
-    machine, build the observation with the state's one-hot, append one experience tuple),
-    on the same recorded transitions, in this run."""
+    """Counterfactual rows/s of the pipeline's route (store each transition once, read every
+    state's row from the tables, vectorised) against a per-state Python loop in the style of
+    CRM implementations (reward_machines' ``_get_crm_experience``, pycrm's
+    ``generate_counterfactual_experience``: for each automaton state, step its machine, build
+    the observation with the state's one-hot, append one experience tuple), on the same
+    recorded transitions, in this run."""
     import homegrid
-    from ltlaux.learning.deep import StateSpace
     from ltlaux.learning.deep.features import features_for
     from ltlaux.learning.deep.replay import ReplayBuffer
+    from ltlaux.learning.states import TaskStates
 
     env = homegrid.make(max_episode_steps=None)
-    space = StateSpace.from_tasks([PAPER_TASK, *_aux(PAPER_TASK, env, 20)])
+    space = TaskStates.from_tasks([PAPER_TASK, *_aux(PAPER_TASK, env, 20)])
     feats = features_for(env.observation_space)
     rng = np.random.default_rng(0)
     n = args.throughput_steps
@@ -176,13 +189,13 @@ def relabel_costs(args: argparse.Namespace) -> dict[str, Any]:
     U = space.num_states
     times_vec, times_loop = [], []
     for _ in range(args.repeats):
-        buf = ReplayBuffer(n, U, (), np.int64)
-        states = np.arange(U, dtype=np.int32)
+        buf = ReplayBuffer(n, (), np.int64)
         began = time.perf_counter()
         for o, o2, col in record:
-            nu = space.delta[:, col]
-            buf.add(o, 0, o2, states, nu, (nu == U).astype(np.float32), nu >= U)
+            buf.add(o, 0, o2, column=col, terminated=False, state=0)
+        nxt, reward, done = space.relabel(buf.column[:n])         # every state's row of every transition
         times_vec.append(time.perf_counter() - began)
+        assert nxt.shape == (U, n)
         table = [{c: int(space.delta[u, c]) for c in range(space.delta.shape[1])} for u in range(U)]
         eye = np.eye(U, dtype=np.float32)
         zeros = np.zeros(U, dtype=np.float32)
@@ -333,11 +346,12 @@ def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
               f"{t['automaton_states']} automaton states; median of {t['repeats']}")
         print(f"collecting only (random behaviour, no update): {t['env_steps_per_s']:,.0f} env steps/s, "
               f"{t['relabelled_per_s']:,.0f} relabelled transitions/s")
-        print(f"per step: env.step + labeller {t['env_step_us']:.1f} us, relabel + store {t['relabel_store_us']:.1f} us; "
-              f"one network update (batch 128) {t['update_ms']:.2f} ms = {t['update_over_relabel']:,.0f}x the relabelling")
+        print(f"per step: env.step {t['env_step_us']:.1f} us, the pipeline beyond it (label, store, act) "
+              f"{t['relabel_store_us']:.1f} us; one network update (batch 128) {t['update_ms']:.2f} ms = "
+              f"{t['update_over_relabel']:,.0f}x the pipeline's step")
     if "relabel_costs" in result:
         c = result["relabel_costs"]
-        print(f"relabel and store, {c['automaton_states']} states x {c['transitions']:,} transitions: vectorised "
+        print(f"store and relabel, {c['automaton_states']} states x {c['transitions']:,} transitions: tables "
               f"{c['vectorised_rows_per_s']:,.0f} rows/s; per-state Python loop (CRM style) "
               f"{c['python_loop_rows_per_s']:,.0f} rows/s; ratio {c['ratio']:.0f}x")
 

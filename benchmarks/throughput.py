@@ -79,7 +79,7 @@ def aux_tasks(env: Any, n: int, allow_fallback: bool = False) -> tuple[list[str]
 def kernel_rate(env: Any, tasks: list[str], steps: int, repeats: int) -> dict[str, Any]:
     """Median steps/s of the compiled learner over ``repeats`` runs of ``steps`` steps."""
     from ltlaux.learning import TrainConfig
-    from ltlaux.learning.train import Trainer
+    from ltlaux.learning.trainer import Trainer
 
     cfg = TrainConfig(steps=steps, eval_interval=max(steps, 1), chunk_steps=max(steps, 1), seed=0)
     warm = Trainer.create(env, tasks[0], tasks[1:], config=cfg)
@@ -99,7 +99,7 @@ def kernel_rate(env: Any, tasks: list[str], steps: int, repeats: int) -> dict[st
 def python_rate(env: Any, tasks: list[str], steps: int, repeats: int, *, alpha: float = 0.1,
                 gamma: float = 0.99, epsilon: float = 0.1, horizon: int = 1_000) -> dict[str, Any]:
     """Median steps/s of the plain per-state Python loop (same states, same update)."""
-    from ltlaux.learning.train import Trainer
+    from ltlaux.learning.trainer import Trainer
 
     bank = Trainer.create(env, tasks[0], tasks[1:]).bank
     n, letters = bank.num_states, bank.letters
@@ -152,7 +152,7 @@ def python_rate(env: Any, tasks: list[str], steps: int, repeats: int, *, alpha: 
 def peak_memory(env: Any, tasks: list[str], steps: int) -> dict[str, float]:
     """Traced peak bytes of building the bank and training, and the Q table's size."""
     from ltlaux.learning import TrainConfig
-    from ltlaux.learning.train import Trainer
+    from ltlaux.learning.trainer import Trainer
 
     tracemalloc.start()
     tracemalloc.reset_peak()
@@ -193,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
     for size in sizes:
         tasks = [PAPER_TASK] + pool[: size - 1]
         began = time.perf_counter()
-        from ltlaux.learning.train import Trainer
+        from ltlaux.learning.trainer import Trainer
 
         Trainer.create(env, tasks[0], tasks[1:])          # compile the automata once (cached)
         setup = time.perf_counter() - began

@@ -58,6 +58,21 @@ MODULES: dict[str, str] = {
     "ltlaux.generate": "ltlaux.generation.generate",
     "ltlaux.baselines": "ltlaux.generation.baselines",
     "ltlaux.experiments.testing": "ltlaux.experiments.examples",
+    # one pipeline, two learners: the tabular learner's files under learning/tabular/
+    "ltlaux.learning.product": "ltlaux.learning.tabular.bank",
+    "ltlaux.learning.kernel": "ltlaux.learning.tabular.kernel",
+    # the deep learner lives under learning/deep/ and learns through the one pipeline
+    "ltlaux.deep": "ltlaux.learning.deep",
+    "ltlaux.deep.config": "ltlaux.learning.deep.config",
+    "ltlaux.deep.features": "ltlaux.learning.deep.features",
+    "ltlaux.deep.network": "ltlaux.learning.deep.network",
+    "ltlaux.deep.replay": "ltlaux.learning.deep.replay",
+    "ltlaux.deep.sb3": "ltlaux.learning.deep.sb3",
+    "ltlaux.deep.relabel": "ltlaux.learning.states",
+    "ltlaux.deep.train": "ltlaux.learning.train",
+    "ltlaux.deep.cli": "ltlaux.commands.train",
+    "ltlaux.deep.paper": "ltlaux.experiments.paper",
+    "ltlaux.deep.envs": "ltlaux.envs.examples",
 }
 
 #: ``(old module, name)`` -> ``"new.module:name"`` for names that left their module.
@@ -81,6 +96,67 @@ NAMES: dict[tuple[str, str], str] = {
     ("ltlaux.experiments.paper", "RECORD_FORMAT"): "ltlaux.experiments.records:RECORD_FORMAT",
     ("ltlaux.experiments.paper", "aux_breakdown"): "ltlaux.experiments.records:aux_breakdown",
     ("ltlaux.experiments.paper", "aux_task_rows"): "ltlaux.experiments.records:aux_task_rows",
+    # ltlaux.deep's names, and those of its modules that are gone
+    ("ltlaux.deep", "DeepConfig"): "ltlaux.learning.deep.config:DeepConfig",
+    ("ltlaux.deep", "RELABEL_MODES"): "ltlaux.learning.deep.config:RELABEL_MODES",
+    ("ltlaux.deep", "CallableFeatures"): "ltlaux.learning.deep.features:CallableFeatures",
+    ("ltlaux.deep", "Features"): "ltlaux.learning.deep.features:Features",
+    ("ltlaux.deep", "MultiOneHot"): "ltlaux.learning.deep.features:MultiOneHot",
+    ("ltlaux.deep", "OneHot"): "ltlaux.learning.deep.features:OneHot",
+    ("ltlaux.deep", "Scaled"): "ltlaux.learning.deep.features:Scaled",
+    ("ltlaux.deep", "features_for"): "ltlaux.learning.deep.features:features_for",
+    ("ltlaux.deep", "QNetwork"): "ltlaux.learning.deep.network:QNetwork",
+    ("ltlaux.deep", "ReplayBuffer"): "ltlaux.learning.deep.replay:ReplayBuffer",
+    ("ltlaux.deep", "StateSpace"): "ltlaux.learning.states:TaskStates",
+    ("ltlaux.deep", "DeepTrainer"): "ltlaux.learning.trainer:Trainer",
+    ("ltlaux.deep", "DeepRun"): "ltlaux.learning.results:TrainingRun",
+    ("ltlaux.deep", "DeepCurves"): "ltlaux.learning.results:LearningCurves",
+    ("ltlaux.deep", "train_deep"): "ltlaux._moved:train_deep",
+    ("ltlaux.deep", "resume_deep"): "ltlaux._moved:resume_deep",
+    ("ltlaux.deep", "relabel"): "ltlaux._moved:relabel",
+    ("ltlaux.deep", "task_optimum_steps"): "ltlaux._moved:task_optimum_steps",
+    ("ltlaux.deep.train", "DeepTrainer"): "ltlaux.learning.trainer:Trainer",
+    ("ltlaux.deep.train", "DeepRun"): "ltlaux.learning.results:TrainingRun",
+    ("ltlaux.deep.train", "DeepCurves"): "ltlaux.learning.results:LearningCurves",
+    ("ltlaux.deep.train", "train_deep"): "ltlaux._moved:train_deep",
+    ("ltlaux.deep.train", "resume_deep"): "ltlaux._moved:resume_deep",
+    ("ltlaux.deep.train", "task_optimum_steps"): "ltlaux._moved:task_optimum_steps",
+    ("ltlaux.deep.relabel", "StateSpace"): "ltlaux.learning.states:TaskStates",
+    ("ltlaux.deep.relabel", "relabel"): "ltlaux._moved:relabel",
+    ("ltlaux.deep.cli", "run_deep"): "ltlaux.commands.train:run",
+    ("ltlaux.deep.paper", "run_one_deep"): "ltlaux._moved:run_one_deep",
+    ("ltlaux.deep.paper", "PAPER_DEEP"): "ltlaux.experiments.config:PAPER_DEEP",
+    # the policy bank's module was split: the state space is shared by both learners
+    ("ltlaux.learning.product", "DfaLike"): "ltlaux.learning.tasks:DfaLike",
+    ("ltlaux.learning.product", "early_acceptance"): "ltlaux.learning.tasks:early_acceptance",
+    ("ltlaux.learning.product", "state_key_of"): "ltlaux.learning.states:state_key_of",
+    ("ltlaux.learning.product", "transition_tables"): "ltlaux.learning.states:transition_tables",
+    ("ltlaux.learning.kernel", "S_CELL"): "ltlaux.learning.counters:S_CELL",
+    ("ltlaux.learning.kernel", "S_UB"): "ltlaux.learning.counters:S_UB",
+    ("ltlaux.learning.kernel", "S_EP_STEP"): "ltlaux.learning.counters:S_EP_STEP",
+    ("ltlaux.learning.kernel", "S_EPISODE"): "ltlaux.learning.counters:S_EPISODE",
+    ("ltlaux.learning.kernel", "S_ACCEPTED"): "ltlaux.learning.counters:S_ACCEPTED",
+    ("ltlaux.learning.kernel", "S_STEPS"): "ltlaux.learning.counters:S_STEPS",
+    ("ltlaux.learning.kernel", "new_state"): "ltlaux.learning.counters:new_state",
+    # ltlaux.learning.evaluation keeps Evaluation; the optimum and the compiled rollouts moved
+    ("ltlaux.learning.evaluation", "Optimum"): "ltlaux.learning.optimum:Optimum",
+    ("ltlaux.learning.evaluation", "distances"): "ltlaux.learning.optimum:distances",
+    ("ltlaux.learning.evaluation", "task_optimum"): "ltlaux.learning.optimum:task_optimum",
+    ("ltlaux.learning.evaluation", "optimal_distances"): "ltlaux.learning.optimum:optimal_distances",
+    ("ltlaux.learning.evaluation", "greedy_evaluation"): "ltlaux.learning.tabular.rollouts:greedy_evaluation",
+    ("ltlaux.learning.evaluation", "greedy_rollouts"): "ltlaux.learning.tabular.rollouts:greedy_rollouts",
+    ("ltlaux.learning.evaluation", "evaluate"): "ltlaux.learning.tabular.rollouts:greedy_evaluation",
+    # the entry points' module listed names of other modules
+    ("ltlaux.learning.train", "EarlyAcceptanceWarning"): "ltlaux.learning.tasks:EarlyAcceptanceWarning",
+    ("ltlaux.learning.train", "LearningCurves"): "ltlaux.learning.results:LearningCurves",
+    ("ltlaux.learning.train", "TrainingRun"): "ltlaux.learning.results:TrainingRun",
+    ("ltlaux.learning.train", "Trainer"): "ltlaux.learning.trainer:Trainer",
+    ("ltlaux.learning.train", "load_bank"): "ltlaux.learning.persistence:load_bank",
+    ("ltlaux.learning.train", "world_of"): "ltlaux.learning.sources:world_of",
+    ("ltlaux.learning.train", "task_formula"): "ltlaux.learning.tasks:task_formula",
+    ("ltlaux.learning.config", "check_int"): "ltlaux._check:check_int",
+    ("ltlaux.learning.train", "_fingerprint"): "ltlaux.learning.sources:world_fingerprint",
+    ("ltlaux.learning.train", "_dynamics_fingerprint"): "ltlaux.learning.sources:dynamics_fingerprint",
     ("ltlaux.learning", "ArrayWorld"): "ltlaux.envs.arrays:ArrayWorld",
     ("ltlaux.learning.sources", "ArrayWorld"): "ltlaux.envs.arrays:ArrayWorld",
     ("ltlaux.learning.examples", "ArrayWorld"): "ltlaux.envs.arrays:ArrayWorld",
@@ -178,3 +254,51 @@ def install() -> None:
     """
     if not any(isinstance(f, _Finder) for f in sys.meta_path):
         sys.meta_path.append(_FINDER)
+
+
+# ---- the deep learner's former entry points, on the one pipeline ---------------------------
+
+
+def train_deep(env: Any, target: Any, aux_tasks: Any = (), behaviour: Any = "epsilon-greedy", config: Any = None,
+               **kwargs: Any) -> Any:
+    """``ltlaux.deep.train_deep``: now ``ltlaux.train(env, target, aux, learner="deep", ...)``."""
+    return resolve("ltlaux.learning.train:train")(env, target, aux_tasks, learner="deep", behaviour=behaviour,
+                                                  config=config, **kwargs)
+
+
+def resume_deep(path: Any, steps: Any = None, **kwargs: Any) -> Any:
+    """``ltlaux.deep.resume_deep(path)``: now ``ltlaux.resume(env, path)``; the env is no longer in the checkpoint."""
+    raise resolve("ltlaux.errors:ConfigError")(
+        "expected ltlaux.resume(env, path) (a checkpoint holds no pickled environment any more), got "
+        f"resume_deep({str(path)!r})")
+
+
+def relabel(space: Any, columns: Any) -> Any:
+    """``ltlaux.deep.relabel.relabel(space, columns)``: now ``space.relabel(columns)`` (rewards as float32)."""
+    nxt, reward, done = space.relabel(columns)
+    return nxt, reward.astype("float32"), done
+
+
+def task_optimum_steps(env: Any, space: Any, gamma: float, horizon: int) -> Any:
+    """``ltlaux.deep.train.task_optimum_steps``: the BFS optimum of every task (``None`` without exact arrays)."""
+    import numpy as np
+
+    world = resolve("ltlaux.learning.sources:exact_world")(env)
+    if world is None:
+        return None
+    build_bank = resolve("ltlaux.learning.tabular.bank:build_bank")
+    distances = resolve("ltlaux.learning.optimum:distances")
+    task_optimum = resolve("ltlaux.learning.optimum:task_optimum")
+    extended = resolve("ltlaux.learning.tabular.kernel:extended_delta_t")
+    label_id = np.asarray(world.label_id, dtype=np.int32)
+    next_cell = np.asarray(world.next_cell, dtype=np.int32)
+    bank = build_bank(list(space.automata), list(space.tasks), world.letters, start_letter=int(label_id[int(world.start)]),
+                      num_cells=int(next_cell.shape[0]), num_actions=int(next_cell.shape[1]))
+    opt = task_optimum(distances(extended(bank.delta), next_cell, label_id), bank.task_start, int(world.start),
+                       gamma, horizon)
+    return tuple(int(x) if int(x) <= horizon else -1 for x in opt.steps)
+
+
+def run_one_deep(condition: str, seed: int, task: str, aux: Any, cfg: Any) -> Any:
+    """``ltlaux.deep.paper.run_one_deep``: now ``ltlaux.experiments.paper.run_one`` with ``PaperConfig(learner="deep")``."""
+    return resolve("ltlaux.experiments.paper:run_one")(condition, seed, list(aux), cfg.with_changes(task=task))

@@ -205,9 +205,6 @@ def check_arguments(args: argparse.Namespace) -> None:
         if getattr(args, "task", None) is None:
             raise ConfigError("expected --task FORMULA with --env (the default task names the built-in house's "
                               f"objects), got none for --env {env_id}")
-        if getattr(args, "learner", "tabular") == "deep":
-            raise ConfigError(f"expected --learner tabular with --env (the deep learner needs a homegrid house), "
-                              f"got --learner deep with --env {env_id}")
     elif getattr(args, "env_arg", None):
         raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
     if getattr(args, "labeller", None) is not None:

@@ -96,18 +96,42 @@ def register(subparsers: Any) -> None:
     p.add_argument("--warm-start", default=None, metavar="PATH", help="initialise shared subtasks from a saved bank")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr (--json implies it)")
     p.add_argument("--json", action="store_true", help="print the result as JSON (formulas as in the docs: F stove)")
-    p.add_argument("--learner", choices=["tabular", "deep"], default="tabular",
-                   help="tabular policy bank (default) or the counterfactual DQN of ltlaux.learning.deep (docs/deep.md)")
+    p.add_argument("--learner", choices=["tabular", "deep"], default=None,
+                   help="tabular policy bank (default) or the counterfactual DQN of ltlaux.learning.deep (docs/deep.md); "
+                        "both learn through the same pipeline, on the house or any --env")
     p.set_defaults(func=run)
 
 
-def _config(args: argparse.Namespace) -> TrainConfig:
-    changes = {}
-    for name in ("steps", "seed", "alpha", "gamma", "epsilon", "q_init", "horizon", "eval_interval"):
-        value = getattr(args, name)
-        if value is not None:
-            changes[name] = value
-    return TrainConfig(**changes)
+#: The flags only the tabular learner has.
+_TABULAR_ONLY = ("alpha", "q_init", "warm_start")
+
+
+def _config(args: argparse.Namespace) -> Any:
+    """The learner's configuration from the flags: a ``TrainConfig``, or with ``--learner deep`` a ``DeepConfig``.
+
+    >>> import argparse
+    >>> ns = argparse.Namespace(learner="deep", steps=10, seed=None, alpha=None, gamma=None, epsilon=None, q_init=None,
+    ...                         horizon=None, eval_interval=None, warm_start=None)
+    >>> type(_config(ns)).__name__, _config(ns).steps
+    ('DeepConfig', 10)
+    >>> _config(argparse.Namespace(**{**vars(ns), "alpha": 0.5}))
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected no --alpha with --learner deep (a tabular option), got 0.5
+    """
+    from ltlaux.errors import ConfigError
+
+    names = ["steps", "seed", "gamma", "epsilon", "horizon", "eval_interval"]
+    if getattr(args, "learner", None) == "deep":
+        for name in _TABULAR_ONLY:
+            if getattr(args, name, None) is not None:
+                raise ConfigError(f"expected no --{name.replace('_', '-')} with --learner deep (a tabular option), "
+                                  f"got {getattr(args, name)}")
+        from ltlaux.learning.deep.config import DeepConfig
+
+        return DeepConfig(**{n: getattr(args, n) for n in names if getattr(args, n) is not None})
+    names += ["alpha", "q_init"]
+    return TrainConfig(**{n: getattr(args, n) for n in names if getattr(args, n) is not None})
 
 
 def load_labeller(spec: str) -> Any:
@@ -190,7 +214,7 @@ def run(args: argparse.Namespace) -> int:
     (2, 'ltlaux train: error: expected a FORMULA or --resume PATH, got neither')
     """
     from ltlaux.errors import ConfigError
-    from ltlaux.learning.train import Trainer
+    from ltlaux.learning.trainer import Trainer
 
     if args.resume is None and not args.formula:
         raise ConfigError("expected a FORMULA or --resume PATH, got neither")
@@ -208,10 +232,6 @@ def run(args: argparse.Namespace) -> int:
     save_to = args.checkpoint if args.checkpoint is not None else args.resume
     if save_to is not None:
         check_output_file(save_to, "--checkpoint" if args.checkpoint is not None else "--resume")
-    if getattr(args, "learner", "tabular") == "deep":   # the same checks above, then the deep learner
-        from ltlaux.learning.deep.cli import run_deep
-
-        return run_deep(args)
     cfg = _config(args) if args.resume is None else None      # bad numbers fail before the map is loaded
     labeller = None if args.labeller is None else load_labeller(args.labeller)
     with working("ltlaux train: loading the map", progress_enabled(args) and args.map_path is not None):
@@ -224,6 +244,10 @@ def run(args: argparse.Namespace) -> int:
             raise ConfigError(f"expected --steps >= {trainer.step} (the checkpoint's step), got {total}")
     else:
         target, aux = _tasks(args, env, labeller)
+        if getattr(args, "learner", None) == "deep":
+            import torch
+
+            torch.set_num_threads(1)          # faster than two on this kind of machine (docs/deep.md)
         trainer = Trainer.create(env, target, aux, behaviour=args.behaviour or "epsilon-greedy", config=cfg,
                                  warm_start=args.warm_start, labeller=labeller)
         if trainer.stepper is None and int(trainer.optimum.steps[0]) < 0:    # exact arrays: reachability is known
@@ -311,11 +335,17 @@ def _refuse_changes(args: argparse.Namespace, trainer: Any) -> None:
     saved = trainer.config.to_dict() | {"seed": trainer.seed}
     for name in _FIXED_ON_RESUME:
         value = getattr(args, name)
-        if value is not None and value != saved[name]:
+        if value is not None and name in saved and value != saved[name]:
             changed.append(f"--{name.replace('_', '-')} {value} (saved {saved[name]})")
+    if getattr(args, "learner", None) is not None and args.learner != trainer.learner.name:
+        changed.append(f"--learner {args.learner} (saved {trainer.learner.name})")
+    if trainer.learner.name == "deep":
+        for name in _TABULAR_ONLY:
+            if getattr(args, name, None) is not None:
+                changed.append(f"--{name.replace('_', '-')} {getattr(args, name)} (a tabular option; the saved run is deep)")
     if args.behaviour is not None and args.behaviour != trainer.behaviour.name:
         changed.append(f"--behaviour {args.behaviour} (saved {trainer.behaviour.name})")
-    if args.warm_start is not None:
+    if args.warm_start is not None and trainer.learner.name == "tabular":
         changed.append(f"--warm-start {args.warm_start} (the saved run's bank is already initialised)")
     if args.labeller is not None and trainer.stepper is not None:
         saved_labeller = getattr(trainer.stepper, "saved_labeller", None)
@@ -343,7 +373,10 @@ def _bar(args: argparse.Namespace, total: int) -> Any:
 
 
 def format_run(run: Any) -> str:
-    """A plain-text table of a :class:`~ltlaux.learning.TrainingRun`.
+    """A plain-text table of a :class:`~ltlaux.learning.TrainingRun` of either learner.
+
+    The tabular learner's table shows each task's normalised return; the deep learner's
+    the steps of its greedy rollout and whether they are the optimum's.
 
     >>> from ltlaux.learning import train, TrainConfig
     >>> from ltlaux.envs.examples import line_world
@@ -353,24 +386,35 @@ def format_run(run: Any) -> str:
     target  2              yes      1.000
     ...
     """
-    rows = [("task", "optimal steps", "success", "normalised return")]
-    for i, (formula, ok, ret, d) in enumerate(zip(run.tasks, run.final_success, run.final_normalised_return,
-                                                  run.optimal_steps)):
+    deep = getattr(run, "learner", "tabular") == "deep"
+    known = getattr(run, "optimum_known", getattr(run, "route", "arrays") != "step")
+    head = ("greedy steps", "optimal") if deep else ("normalised return",)
+    rows = [("task", "optimal steps", "success", *head)]
+    final_steps = run.final_steps or (0,) * len(run.tasks)
+    for i, (ok, ret, d, n, k) in enumerate(zip(run.final_success, run.final_normalised_return, run.optimal_steps,
+                                               final_steps, run.optimal_success or (False,) * len(run.tasks))):
         name = "target" if i == 0 else f"aux {i}"
-        steps = "-" if getattr(run, "route", "arrays") == "step" else str(d) if d >= 0 else "unreachable"
-        rows.append((name, steps, "yes" if ok else "no",
-                     "-" if ret != ret else f"{ret:.3f}"))
-    widths = [max(len(r[c]) for r in rows) for c in range(4)]
+        steps = "-" if not known else str(d) if d >= 0 else "unreachable"
+        tail = (str(n), "yes" if k else "no" if known else "-") if deep else ("-" if ret != ret else f"{ret:.3f}",)
+        rows.append((name, steps, "yes" if ok else "no", *tail))
+    widths = [max(len(r[c]) for r in rows) for c in range(len(rows[0]))]
     lines = ["  ".join(cell.ljust(w) for cell, w in zip(r, widths)).rstrip() for r in rows]
     if len(run.tasks) > 1:
         solved = sum(run.final_success[1:])
-        lines.append(f"auxiliary tasks solved greedily: {solved}/{len(run.tasks) - 1}")
+        at_opt = f" ({sum((run.optimal_success or ())[1:])} at the optimum)" if deep and known else ""
+        lines.append(f"auxiliary tasks solved greedily: {solved}/{len(run.tasks) - 1}{at_opt}")
     share = run.bank.sharing()
     rate = run.steps / run.seconds if run.seconds > 0 else float("nan")
     lines.append(f"steps {run.steps}, episodes {run.episodes} ({run.accepted_episodes} satisfied the behaviour's task), "
                  f"behaviour {run.behaviour}, seed {run.seed}, route {getattr(run, 'route', 'arrays')}")
-    lines.append(f"policy bank: {share['distinct']} automaton states ({share['per_task_total']} over the tasks, "
-                 f"{share['shared']} shared); {rate:,.0f} steps/s")
+    if deep:
+        stats = run.stats
+        lines.append(f"network over {share['distinct']} automaton states; {stats.get('transitions', 0):,} transitions "
+                     f"stored ({stats.get('relabelled', 0):,} counterfactual rows), {stats.get('updates', 0):,} updates; "
+                     f"{rate:,.0f} steps/s")
+    else:
+        lines.append(f"policy bank: {share['distinct']} automaton states ({share['per_task_total']} over the tasks, "
+                     f"{share['shared']} shared); {rate:,.0f} steps/s")
     lines.append("tasks:")
     lines += [f"  {'target' if i == 0 else f'aux {i}'}: {f}" for i, f in enumerate(_texts(run.tasks))]
     return "\n".join(lines)

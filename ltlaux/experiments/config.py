@@ -19,7 +19,7 @@ from ltlaux._check import check_int
 from ltlaux.errors import ConfigError
 from ltlaux.learning import TrainConfig
 
-__all__ = ["CONDITIONS", "CONTEXTS", "DEEP_BUDGET", "FAST", "FOOD_TASK", "OVERRIDABLE", "PAPER_TRAIN", "PaperConfig", "fast_config",
+__all__ = ["CONDITIONS", "CONTEXTS", "DEEP_BUDGET", "FAST", "PAPER_DEEP", "FOOD_TASK", "OVERRIDABLE", "PAPER_TRAIN", "PaperConfig", "fast_config",
            "parse_override"]
 
 #: The paper's food-preparation task (equation 7), with the HomeGrid proposition names.
@@ -102,7 +102,8 @@ class PaperConfig:
             (:func:`homegrid.scale.scale_grid`): the same rooms and objects, every
             distance about ``scale`` times longer, exploration costlier.
         learner: ``"tabular"`` (the policy bank) or ``"deep"`` (the counterfactual DQN of
-            :mod:`ltlaux.learning.deep`, :func:`ltlaux.learning.deep.paper.run_one_deep`; ``alpha`` unused).
+            :mod:`ltlaux.learning.deep`; its settings are :meth:`learner_for`'s, ``alpha`` and
+            ``q_init`` unused); either learner runs on a house or on any ``env_id``.
         env_id, env_args: any registered Gymnasium environment instead of a house,
             ``gymnasium.make(env_id, **dict(env_args))`` (:func:`ltlaux.envs.loading.make_env`;
             its own ``TimeLimit`` stays). Without an object catalogue of its own, the objects
@@ -150,13 +151,8 @@ class PaperConfig:
                 raise ConfigError(f"expected env_id a Gymnasium environment id, got {self.env_id!r}")
             if self.map_path is not None or self.objects_path is not None or self.scale != 1:
                 raise ConfigError("expected either env_id or a house (map_path, objects_path, scale), got both")
-            if self.learner == "deep":
-                raise ConfigError(f"expected learner 'tabular' with env_id (the deep learner needs a homegrid "
-                                  f"house), got 'deep' with env_id {self.env_id!r}")
         elif self.env_args:
             raise ConfigError(f"expected env_id with env_args, got env_args {dict(self.env_args)!r} alone")
-        if self.labeller is not None and self.learner == "deep":
-            raise ConfigError("expected learner 'tabular' with a labeller, got 'deep'")
         check_int("seeds", self.seeds, 1)
         check_int("scale", self.scale, 1)
         if not isinstance(self.train, TrainConfig):
@@ -198,6 +194,24 @@ class PaperConfig:
         if seed is not None:
             changes["seed"] = seed
         return self.train.replace(**changes) if changes else self.train
+
+    def learner_for(self, condition: str, seed: int | None = None) -> Any:
+        """The configuration the run's learner takes: :meth:`train_for` for the tabular learner;
+        for the deep one a :class:`~ltlaux.learning.deep.config.DeepConfig` with its ``gamma``,
+        ``epsilon``, ``horizon``, ``steps``, ``eval_interval`` and ``seed`` and the network
+        settings of :data:`PAPER_DEEP` (``alpha`` and ``q_init`` do not apply).
+
+        >>> cfg = PaperConfig(learner="deep").with_changes(steps=100, eval_interval=50)
+        >>> d = cfg.learner_for("ours", seed=2); type(d).__name__, d.steps, d.seed, d.hidden
+        ('DeepConfig', 100, 2, (128, 128))
+        """
+        tcfg = self.train_for(condition, seed)
+        if self.learner != "deep":
+            return tcfg
+        from ltlaux.learning.deep.config import DeepConfig
+
+        return DeepConfig(gamma=tcfg.gamma, epsilon=tcfg.epsilon, horizon=tcfg.horizon, steps=tcfg.steps,
+                          eval_interval=tcfg.eval_interval, seed=tcfg.seed, **PAPER_DEEP)
 
     def with_changes(self, **changes: Any) -> PaperConfig:
         """A copy with some fields changed; TrainConfig fields (``steps``, ``q_init``...) go to ``train``.
@@ -321,6 +335,9 @@ FAST = dict(seeds=3, steps=300_000, eval_interval=10_000)
 
 #: The smaller default budget of ``experiment paper --learner deep`` (a network update per step).
 DEEP_BUDGET = dict(steps=30_000, eval_interval=5_000)
+
+#: The network settings of the deep paper runs (the rest of ``DeepConfig`` at its defaults).
+PAPER_DEEP: dict[str, Any] = {"hidden": (128, 128), "batch_size": 128, "epsilon_decay_steps": 10_000}
 
 
 def fast_config(**changes: Any) -> PaperConfig:

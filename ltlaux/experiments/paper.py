@@ -92,11 +92,12 @@ def _coverage(world: Any, counts: Any) -> float:
 
 
 def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) -> RunRecord:
-    """Train one condition with one seed. Runs in a worker process.
+    """Train one condition with one seed, with either learner. Runs in a worker process.
 
-    ``aux`` are the auxiliary formulas (empty for ``single``); the learner's settings
-    are ``config.train_for(condition, seed)``. With ``config.learner == "deep"`` the run
-    is :func:`ltlaux.learning.deep.paper.run_one_deep` (the same record).
+    ``aux`` are the auxiliary formulas (empty for ``single``); the learner's settings are
+    ``config.learner_for(condition, seed)`` (a ``TrainConfig``, or a ``DeepConfig`` with
+    ``config.learner == "deep"``). On a world whose optima are known the curves are returns
+    normalised by the optimum, elsewhere plain discounted returns (``return_kind``).
 
     >>> cfg = PaperConfig().with_changes(steps=2_000, eval_interval=1_000, task="F(fridge & F stove)")
     >>> r = run_one("ours", 0, ["F(microwave & F stove)"], cfg)
@@ -105,34 +106,34 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
     """
     from ltlaux.learning import Trainer
 
-    if config.learner == "deep":
-        from ltlaux.learning.deep.paper import run_one_deep
-
-        return run_one_deep(condition, seed, config.task, aux, config)
     task = config.task
-    tcfg = config.train_for(condition, seed)
-    env = config.make_env(horizon=tcfg.horizon)
+    lcfg = config.learner_for(condition, seed)
+    env = config.make_env(horizon=lcfg.horizon)
     behaviour = "random" if condition == "baseline1" else "epsilon-greedy"
+    if config.learner == "deep":
+        import torch
+
+        torch.set_num_threads(1)          # the workers run side by side; one thread each is faster here
     began = time.perf_counter()
-    trainer = Trainer.create(env, task, list(aux), behaviour, tcfg, labeller=config.labeller_function())
+    trainer = Trainer.create(env, task, list(aux), behaviour, lcfg, labeller=config.labeller_function())
     # Online performance: the share of the training episodes between two evaluations that
     # satisfied the target (the reward the agent actually collects while it learns).
     online = [float("nan")]
     episodes, accepted = 0, 0
-    for stop in [*range(tcfg.eval_interval, tcfg.steps, tcfg.eval_interval), tcfg.steps]:
+    for stop in [*range(lcfg.eval_interval, lcfg.steps, lcfg.eval_interval), lcfg.steps]:
         trainer.advance(stop)
-        so_far = trainer.result()
-        e, a = so_far.episodes, so_far.accepted_episodes
+        e, a = trainer.episodes, trainer.accepted_episodes
         online.append((a - accepted) / (e - episodes) if e > episodes else float("nan"))
         episodes, accepted = e, a
     seconds = time.perf_counter() - began
     run = trainer.result(seconds)
-    # On the step route optima are unknown: the curves are the greedy rollouts' discounted returns.
-    step_route = trainer.route == "step"
+    # Where optima are unknown the curves are the greedy rollouts' discounted returns.
+    known = run.optimum_known
+    train = lcfg.to_dict() if config.learner == "tabular" else {**lcfg.to_dict(), "learner": "deep"}
     return record_from_curves(
-        condition, seed, task, aux, config, env, behaviour=behaviour, train=tcfg.to_dict(), steps=run.curves.steps,
-        success=run.curves.success, normalised=run.curves.returns if step_route else run.curves.normalised_return,
-        return_kind="discounted" if step_route else "normalised", cells=not step_route, online=online,
+        condition, seed, task, aux, config, env, behaviour=behaviour, train=train, steps=run.curves.steps,
+        success=run.curves.success, normalised=run.curves.normalised_return if known else run.curves.returns,
+        return_kind="normalised" if known else "discounted", cells=trainer.rows_are_cells, online=online,
         final_success=run.final_success, optimal_steps=run.optimal_steps, states=run.bank.num_states,
         episodes=run.episodes, accepted=run.accepted_episodes, visits=run.visits,
         first=run.visits_first_episode, last=run.visits_last_episode, seconds=seconds,

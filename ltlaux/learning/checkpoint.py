@@ -13,7 +13,10 @@ leaves either the previous checkpoint or the new one, never a mix (a stale tempo
 ``.<name>.tmp.<random>`` file may remain; it is never read; the writer is
 :func:`ltlaux._atomic.atomic_write`). Reading checks the magic,
 the version, the length (truncation) and the checksum (corruption) and raises
-:class:`ltlaux.errors.CheckpointError` with the reason.
+:class:`ltlaux.errors.CheckpointError` with the reason. Loading a checkpoint never runs
+code: the archive is read with ``allow_pickle=False``, and a payload that holds a pickle
+anyway (an object array, a byte array that starts like a pickle, a deep checkpoint of an
+older release whose environments were pickled) is refused before anything is unpickled.
 
 >>> import tempfile, pathlib
 >>> tmp = tempfile.TemporaryDirectory(); path = pathlib.Path(tmp.name) / "bank.ckpt"
@@ -45,7 +48,8 @@ import numpy as np
 from ltlaux._atomic import atomic_write
 from ltlaux.errors import CheckpointError
 
-__all__ = ["MAGIC", "FORMAT_VERSION", "checkpoint_path", "write_checkpoint", "read_checkpoint"]
+__all__ = ["MAGIC", "FORMAT_VERSION", "checkpoint_path", "jsonable_rng_state", "read_checkpoint", "rng_from",
+           "write_checkpoint"]
 
 MAGIC = b"LTLAUXCK"
 #: Bump when the payload's layout changes; readers refuse other versions.
@@ -66,6 +70,43 @@ def checkpoint_path(path: object) -> Path:
 
 
 _path = checkpoint_path   # the former private name
+
+#: The first bytes of a pickle (protocols 2 to 5): no array of a checkpoint may start so.
+_PICKLE_HEADS = tuple(bytes([0x80, v]) for v in (2, 3, 4, 5))
+#: Kinds of checkpoint that older releases wrote with pickled objects inside; never loaded.
+_PICKLED_KINDS = {"ltlaux.deep.DeepTrainer": "a deep checkpoint of an older release, whose environments are pickled"}
+
+
+def jsonable_rng_state(rng: np.random.Generator) -> dict[str, Any]:
+    """A PCG64 ``Generator``'s state as JSON (what :func:`rng_from` reads back).
+
+    >>> state = jsonable_rng_state(np.random.default_rng(1)); state["bit_generator"]
+    'PCG64'
+    >>> float(rng_from(state, "x").random()) == float(np.random.default_rng(1).random())
+    True
+    """
+    state = rng.bit_generator.state
+    if state.get("bit_generator") != "PCG64":
+        from ltlaux.errors import ConfigError
+
+        raise ConfigError(f"expected a PCG64 generator, got {state.get('bit_generator')}")
+    return {k: (dict(v) if isinstance(v, dict) else v) for k, v in state.items()}
+
+
+def rng_from(state: Any, where: str) -> np.random.Generator:
+    """The ``Generator`` of a :func:`jsonable_rng_state` record, or a ``CheckpointError`` naming ``where``.
+
+    >>> rng_from({"bit_generator": "MT19937"}, "run.ckpt")
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.CheckpointError: expected a PCG64 generator state, got ValueError: ... in run.ckpt
+    """
+    rng = np.random.Generator(np.random.PCG64())
+    try:
+        rng.bit_generator.state = state
+    except (TypeError, ValueError, KeyError) as exc:
+        raise CheckpointError(f"expected a PCG64 generator state, got {type(exc).__name__}: {exc} in {where}") from None
+    return rng
 
 
 def _encode(arrays: dict[str, np.ndarray], meta: dict[str, Any]) -> bytes:
@@ -145,6 +186,25 @@ def read_checkpoint(path: str | os.PathLike[str]) -> tuple[dict[str, np.ndarray]
         with np.load(io.BytesIO(payload), allow_pickle=False) as archive:
             arrays = {k: archive[k] for k in archive.files}
         meta = json.loads(arrays.pop(_META).tobytes().decode("utf-8"))
-    except (ValueError, KeyError, OSError, zipfile.BadZipFile, UnicodeDecodeError) as exc:
+    except ValueError as exc:
+        if "allow_pickle" in str(exc):
+            raise CheckpointError(f"expected a checkpoint without pickled objects, got an object array (a pickle) in "
+                                  f"{path}; it was not loaded") from None
         raise CheckpointError(f"expected a readable checkpoint payload, got {type(exc).__name__}: {exc} in {path}") from None
+    except (KeyError, OSError, zipfile.BadZipFile, UnicodeDecodeError) as exc:
+        raise CheckpointError(f"expected a readable checkpoint payload, got {type(exc).__name__}: {exc} in {path}") from None
+    _refuse_pickles(arrays, meta, path)
     return arrays, meta
+
+
+def _refuse_pickles(arrays: dict[str, np.ndarray], meta: Any, path: Path) -> None:
+    """A checkpoint never holds a pickle: refuse the kinds older releases pickled into, and
+    any byte array that starts like one (nothing of it is unpickled, here or anywhere)."""
+    kind = meta.get("kind") if isinstance(meta, dict) else None
+    if kind in _PICKLED_KINDS:
+        raise CheckpointError(f"expected a checkpoint without pickled objects, got {_PICKLED_KINDS[kind]} (kind {kind}) "
+                              f"in {path}; it was not loaded (train the run again)")
+    for name, array in arrays.items():
+        if array.dtype == np.uint8 and array.ndim == 1 and bytes(array[:2].tobytes()) in _PICKLE_HEADS:
+            raise CheckpointError(f"expected a checkpoint without pickled objects, got array {name!r} that holds a "
+                                  f"pickle in {path}; it was not loaded")

@@ -7,6 +7,7 @@ automaton is ``policy.automaton`` (the task's DFA or reward machine); ``policy.s
 and ``policy.advance`` step it. :func:`evaluate` rolls any policy of that shape out on
 any env with a labeller.
 
+>>> from ltlaux.envs.examples import line_world
 >>> from ltlaux.learning import train
 >>> world = line_world(4)
 >>> run = train(world, "F goal", steps=2_000, seed=0)
@@ -26,17 +27,17 @@ from typing import Any
 
 import numpy as np
 
-from ltlaux.errors import ConfigError
+from ltlaux._check import check_int
 from ltlaux.envs.labelling import resolve_labeller
-from ltlaux.learning.config import check_int
-from ltlaux.learning.product import PolicyBank, state_key_of
+from ltlaux.errors import ConfigError
+from ltlaux.learning.states import TaskStates, state_key_of
 from ltlaux.learning.tasks import automaton_of, is_reward_machine, task_formula
 
 __all__ = ["Policy", "PolicyEvaluation", "evaluate", "advance_automaton"]
 
 
 def advance_automaton(automaton: Any, q: int, letter: frozenset[str]) -> tuple[int, float, bool, bool]:
-    """``(q', reward, done, accepted)`` after ``letter``: DESIGN.md's reward for a DFA
+    """``(q', reward, done, accepted)`` after ``letter``: the reward of ``docs/semantics.md`` for a DFA
     (1 on entering acceptance, done on accepting or dead), the machine's own for a reward
     machine (accepted = done with a positive reward).
 
@@ -56,22 +57,30 @@ def advance_automaton(automaton: Any, q: int, letter: frozenset[str]) -> tuple[i
 class Policy:
     """The greedy policy of one task of a run: ``policy(obs, automaton_state) -> action``.
 
-    ``obs`` is mapped to a row of the Q tables (a cell index for exact-array worlds and
-    ``Discrete`` observations; first-seen indices otherwise); an observation never seen
-    in training, or a terminal automaton state, gives action 0.
+    The task's automaton state is mapped to its merged state (:meth:`bank_state`) and the
+    run's value function (``model``: the Q tables, or the network) picks the action. For
+    the tabular learner ``obs`` is mapped to a row of the Q tables (a cell index for
+    exact-array worlds and ``Discrete`` observations; first-seen indices otherwise); an
+    observation never seen in training, or a terminal automaton state, gives action 0.
 
+    >>> from ltlaux.envs.examples import line_world
     >>> from ltlaux.learning import train
     >>> act = train(line_world(3), "F goal", steps=500).policy(0)
     >>> act, act.bank_state(act.start(frozenset())), act(1, 0)
     (Policy(task=0, formula='Fgoal'), 0, 1)
     """
 
-    def __init__(self, bank: PolicyBank, task: int, automaton: Any, observations: Any = None) -> None:
+    def __init__(self, bank: TaskStates, task: int, automaton: Any, observations: Any = None, model: Any = None) -> None:
         self.bank = bank
         self.task = task
         self.formula = bank.tasks[task]
         self.automaton = automaton
         self.observations = observations
+        if model is None:
+            from ltlaux.learning.tabular.learner import TabularModel
+
+            model = TabularModel(bank, observations)   # type: ignore[arg-type]
+        self.model = model
         self._ids: dict[int, int | None] = {}
 
     def bank_state(self, automaton_state: int) -> int | None:
@@ -91,10 +100,9 @@ class Policy:
 
     def __call__(self, obs: Any, automaton_state: int) -> int:
         u = self.bank_state(automaton_state)
-        s = int(obs) if self.observations is None else self.observations.get(obs)
-        if u is None or s is None or not 0 <= s < self.bank.num_cells:
+        if u is None:
             return 0
-        return int(np.argmax(self.bank.q_cells[s, u]))
+        return int(self.model(obs, u))
 
     def __repr__(self) -> str:
         return f"Policy(task={self.task}, formula={self.formula!r})"
@@ -113,7 +121,7 @@ def policy_of(run: Any, task: int | Any) -> Policy:
         index = run.tasks.index(text)
     automata = getattr(run, "automata", None)
     automaton = automata[index] if automata else automaton_of(run.tasks[index])
-    return Policy(run.bank, index, automaton, run.observations)
+    return Policy(run.bank, index, automaton, run.observations, getattr(run, "model", None))
 
 
 @dataclass(frozen=True)

@@ -1,10 +1,14 @@
 """The entry points: :func:`train` a target and its auxiliary tasks at once, :func:`resume` a run.
 
-Data first, options keyword-only: ``train(env, target, aux_tasks, *, labeller=None,
-behaviour=..., config=..., seed=..., ...)``. The loop is :class:`~ltlaux.learning.Trainer`
-(:mod:`ltlaux.learning.trainer`), results :mod:`ltlaux.learning.results`, files
+Data first, options keyword-only: ``train(env, target, aux_tasks, *, learner=None,
+labeller=None, behaviour=..., config=..., seed=..., ...)``, for both learners: the
+tabular policy bank (``TrainConfig``) and the counterfactual DQN (``DeepConfig``); the
+config's type decides, or ``learner="tabular" | "deep"``. The loop is
+:class:`~ltlaux.learning.Trainer`, results :mod:`ltlaux.learning.results`, files
 :mod:`ltlaux.learning.persistence`.
 
+>>> from ltlaux.envs.examples import line_world
+>>> from ltlaux.learning import TrainConfig
 >>> world = line_world(5)                        # cells 0..4 in a row, object "goal" at 4
 >>> run = train(world, "F goal", config=TrainConfig(steps=2_000, eval_interval=1_000, gamma=0.5), seed=0)
 >>> run.final_success, run.curves.steps.tolist()
@@ -20,33 +24,17 @@ import warnings
 from collections.abc import Iterable
 from typing import Any
 
+from ltlaux._check import check_int
+from ltlaux._moved import getattr_for
 from ltlaux.errors import ConfigError
 from ltlaux.learning import persistence
 from ltlaux.learning.behaviour import Behaviour
 from ltlaux.learning.checkpoint import checkpoint_path as _as_checkpoint_path
-from ltlaux.learning.config import TrainConfig, check_int
-from ltlaux.learning.persistence import load_bank
-from ltlaux.learning.product import PolicyBank
-from ltlaux.learning.results import LearningCurves, TrainingRun
-from ltlaux.learning.sources import dynamics_fingerprint, world_fingerprint, world_of
-from ltlaux.learning.tasks import EarlyAcceptanceWarning, task_formula
-from ltlaux.learning.trainer import Progress, Trainer
+from ltlaux.learning.config import RunConfig
+from ltlaux.learning.results import TrainingRun
+from ltlaux.learning.trainer import Progress, Trainer, resolve_learner
 
-__all__ = [
-    "EarlyAcceptanceWarning",
-    "LearningCurves",
-    "TrainingRun",
-    "Trainer",
-    "train",
-    "resume",
-    "load_bank",
-    "world_of",
-    "task_formula",
-]
-
-# former private names, kept for one release
-_fingerprint = world_fingerprint
-_dynamics_fingerprint = dynamics_fingerprint
+__all__ = ["resume", "train"]
 
 _POSITIONAL = ("behaviour", "config", "seed")
 
@@ -56,33 +44,42 @@ def train(
     target: Any,
     aux_tasks: Iterable[Any] = (),
     *args: Any,
+    learner: str | None = None,
     labeller: Any = None,
     behaviour: str | Behaviour = "epsilon-greedy",
-    config: TrainConfig | None = None,
+    config: RunConfig | None = None,
     seed: int | None = None,
     steps: int | None = None,
     route: str = "auto",
-    warm_start: PolicyBank | str | os.PathLike[str] | None = None,
+    warm_start: Any = None,
+    features: Any = None,
     progress: Progress | None = None,
     checkpoint_path: str | os.PathLike[str] | None = None,
     checkpoint_every: int | None = None,
 ) -> TrainingRun:
     """Learn ``target`` and every auxiliary task at once from one behaviour's experience.
 
-    - ``env``: a Gymnasium env with ``Discrete`` actions and discrete or hashable
-      observations, or a world of exact arrays (:class:`~ltlaux.learning.WorldLike`);
+    - ``env``: a Gymnasium env with ``Discrete`` actions, or a world of exact arrays
+      (:class:`~ltlaux.learning.WorldLike`, tabular learner);
     - ``target``, ``aux_tasks``: formulas, strings, objects with ``.formula``, DFAs or
       reward machines (anything with ``tables(letters)``, rewards per transition);
+    - ``learner``: ``"tabular"`` (a Q table per automaton state; discrete or hashable
+      observations) or ``"deep"`` (one network; any observation space the features read,
+      :mod:`ltlaux.learning.deep.features`); by default the config's type decides
+      (``TrainConfig`` or ``DeepConfig``), else tabular;
     - ``labeller``: ``(obs, info) -> frozenset`` of propositions (default
       ``info["propositions"]``, see :mod:`ltlaux.envs.labelling`); giving one means the step route;
-    - ``route``: ``"auto"`` (exact arrays when the env has them and no wrapper changes
-      its dynamics, else its ``step``), ``"arrays"`` or ``"step"``;
+    - ``route``: ``"auto"`` (exact arrays when the env has them, no wrapper changes its
+      dynamics and the learner is tabular, else its ``step``), ``"arrays"`` or ``"step"``;
     - ``behaviour``: ``"epsilon-greedy"`` (on the target), ``"random"``, ``"round-robin"``,
       or a :class:`~ltlaux.learning.Behaviour`;
-    - ``config``: :class:`TrainConfig` (defaults if ``None``); ``seed`` and ``steps``
-      override ``config.seed`` and ``config.steps``;
-    - ``warm_start``: a :class:`PolicyBank` or checkpoint path; bank states with equal
-      residual keys start from its Q tables;
+    - ``config``: :class:`~ltlaux.learning.TrainConfig` or
+      :class:`~ltlaux.learning.deep.config.DeepConfig` (defaults if ``None``); ``seed`` and
+      ``steps`` override its ``seed`` and ``steps``;
+    - ``warm_start`` (tabular): a :class:`~ltlaux.learning.PolicyBank` or checkpoint path;
+      states with equal residual keys start from its Q tables;
+    - ``features`` (deep): a :class:`~ltlaux.learning.deep.features.Features` or a callable
+      ``obs -> vector`` (default: from the observation space);
     - ``progress``: called with the number of steps of each finished stretch;
     - ``checkpoint_path`` / ``checkpoint_every``: save the run atomically as it goes
       (continue it with :func:`resume`; a step-route run resumes at a new episode);
@@ -90,8 +87,9 @@ def train(
 
     ``behaviour``, ``config`` and ``seed`` given by position still work for one release,
     with a ``DeprecationWarning``. A task whose acceptance can be left again (a weak ``X``,
-    a ``G`` obligation) emits an :class:`EarlyAcceptanceWarning`.
+    a ``G`` obligation) emits an :class:`~ltlaux.learning.EarlyAcceptanceWarning`.
 
+    >>> from ltlaux.envs.examples import line_world
     >>> run = train(line_world(4), "F goal", ["F goal", "!goal"], steps=500, seed=0)
     >>> run.tasks, run.final_success
     (('Fgoal', 'Fgoal', '!goal'), (True, True, True))
@@ -115,17 +113,16 @@ def train(
         behaviour = given.get("behaviour", behaviour)
         config = given.get("config", config)
         seed = given.get("seed", seed)
+    learner, config = resolve_learner(learner, config)
     if steps is not None:
-        base = config if config is not None else TrainConfig()
-        if not isinstance(base, TrainConfig):
-            raise ConfigError(f"expected config a TrainConfig, got {type(base).__name__}")
-        config = base.replace(steps=steps)
+        config = config.replace(steps=steps)
     persistence.check_every(checkpoint_every)
     if checkpoint_path is not None:
         _as_checkpoint_path(checkpoint_path)           # fail before training, not at the first save
     if checkpoint_every is not None and checkpoint_path is None:
         raise ConfigError(f"expected a checkpoint_path with checkpoint_every={checkpoint_every}, got none")
-    trainer = Trainer.create(env, target, aux_tasks, behaviour, config, seed, warm_start, labeller=labeller, route=route)
+    trainer = Trainer.create(env, target, aux_tasks, behaviour, config, seed, warm_start, labeller=labeller,
+                             route=route, learner=learner, features=features)
     return trainer.run(progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)
 
 
@@ -135,18 +132,21 @@ def resume(
     steps: int | None = None,
     *,
     labeller: Any = None,
+    features: Any = None,
     progress: Progress | None = None,
     checkpoint_every: int | None = None,
 ) -> TrainingRun:
-    """Continue a saved run to ``steps`` total steps (default: its configured ``steps``).
+    """Continue a saved run of either learner to ``steps`` total steps (default: its configured ``steps``).
 
     On the array route the continued run equals the uninterrupted one bit for bit. On the
     step route the env's own state is not in the checkpoint: the resumed run starts a new
     episode at a reset (see :meth:`Trainer.load`; ``labeller`` for a labeller that cannot
-    be imported by name). It saves to the same checkpoint every ``checkpoint_every`` steps
-    (if given) and at the end.
+    be imported by name, ``features`` for a deep run's own features). It saves to the same
+    checkpoint every ``checkpoint_every`` steps (if given) and at the end.
 
     >>> import tempfile, pathlib
+    >>> from ltlaux.envs.examples import line_world
+    >>> from ltlaux.learning import TrainConfig
     >>> tmp = tempfile.TemporaryDirectory(); path = pathlib.Path(tmp.name) / "run.ckpt"
     >>> cfg = TrainConfig(steps=300, eval_interval=100)
     >>> _ = train(line_world(4), "F goal", config=cfg, checkpoint_path=path)
@@ -156,7 +156,11 @@ def resume(
     (True, [0, 100, 200, 300, 400, 500, 600])
     >>> tmp.cleanup()
     """
-    trainer = Trainer.load(env, checkpoint_path, labeller=labeller)
+    trainer = Trainer.load(env, checkpoint_path, labeller=labeller, features=features)
     if steps is not None:
         check_int("steps", steps, trainer.step, " (the checkpoint's step)")
     return trainer.run(steps, progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)
+
+
+#: Names this module used to re-export (``ltlaux/_moved.py``).
+__getattr__ = getattr_for(__name__)

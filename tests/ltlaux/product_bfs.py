@@ -1,6 +1,6 @@
 """A reference BFS over a world's cells x a reward machine's states, for the peers' worlds' tests.
 
-Independent of the learner's compiled optima (``ltlaux.learning.evaluation``): the tests
+Independent of the learner's compiled optima (``ltlaux.learning.optimum``): the tests
 of ``ltlaux.envs.office_tasks`` and ``ltlaux.envs.craft_tasks`` compare the two.
 """
 

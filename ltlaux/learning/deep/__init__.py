@@ -1,40 +1,19 @@
-"""Counterfactual deep RL: one DQN over every automaton state of every task (torch, CPU).
+"""The deep learner: one task-conditioned Q-network over every automaton state of every task.
 
-For environments too large for the tabular policy bank (continuous or image
-observations, large houses): every real transition is relabelled for every
-non-terminal automaton state of every task, as CRM does, and one task-conditioned
-Q-network learns the target and all auxiliary tasks from the one behaviour's experience.
+For environments the tabular policy bank cannot hold (continuous or image observations,
+large houses): the pipeline of :mod:`ltlaux.learning` with a network instead of tables.
+Every real transition is stored once and relabelled for every automaton state when a
+minibatch is drawn, as CRM does, so one network learns the target and all auxiliary
+tasks from the one behaviour's experience. Use it through
+``ltlaux.train(env, task, aux, learner="deep", config=DeepConfig(...))``.
 
->>> from ltlaux.learning.deep import DeepConfig, train_deep, StateSpace
->>> DeepConfig().relabel
-'all'
+- ``config``: :class:`~ltlaux.learning.deep.config.DeepConfig`, every hyperparameter;
+- ``features``: what the network reads of an observation (one-hot, per-component
+  one-hot, scaled boxes, your own callable);
+- ``network``: :class:`~ltlaux.learning.deep.network.QNetwork` and Adam;
+- ``replay``: the replay buffer of real transitions, relabelled when sampled;
+- ``learner``: :class:`~ltlaux.learning.deep.learner.DeepLearner`, the update and the step hooks;
+- ``sb3``: the same counterfactual rows in Stable-Baselines3's DQN (extra ``sb3``).
+
+Importing this package loads nothing (``torch`` comes with ``learner`` and ``network``).
 """
-
-from ltlaux.learning.deep.config import RELABEL_MODES, DeepConfig
-from ltlaux.learning.deep.features import CallableFeatures, Features, MultiOneHot, OneHot, Scaled, features_for
-from ltlaux.learning.deep.network import QNetwork
-from ltlaux.learning.deep.relabel import StateSpace, relabel, relabel_reference
-from ltlaux.learning.deep.replay import ReplayBuffer
-from ltlaux.learning.deep.train import DeepCurves, DeepRun, DeepTrainer, resume_deep, task_optimum_steps, train_deep
-
-__all__ = [
-    "RELABEL_MODES",
-    "CallableFeatures",
-    "DeepConfig",
-    "DeepCurves",
-    "DeepRun",
-    "DeepTrainer",
-    "Features",
-    "MultiOneHot",
-    "OneHot",
-    "QNetwork",
-    "ReplayBuffer",
-    "Scaled",
-    "StateSpace",
-    "features_for",
-    "relabel",
-    "relabel_reference",
-    "resume_deep",
-    "task_optimum_steps",
-    "train_deep",
-]

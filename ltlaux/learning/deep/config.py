@@ -11,12 +11,13 @@ ltlaux.errors.ConfigError: expected lr in (0, 1], got 0.0
 
 from __future__ import annotations
 
-import dataclasses
 import math
 from dataclasses import dataclass
-from typing import Any
+from typing import ClassVar
 
+from ltlaux._check import check_int
 from ltlaux.errors import ConfigError
+from ltlaux.learning.config import RunConfig, check_real
 
 __all__ = ["DeepConfig", "RELABEL_MODES"]
 
@@ -26,32 +27,23 @@ __all__ = ["DeepConfig", "RELABEL_MODES"]
 RELABEL_MODES: tuple[str, ...] = ("all", "behaviour")
 
 
-def _is_int(v: object) -> bool:
-    return isinstance(v, int) and not isinstance(v, bool)
-
-
-def _is_real(v: object) -> bool:
-    return isinstance(v, (int, float)) and not isinstance(v, bool)
-
-
 @dataclass(frozen=True)
-class DeepConfig:
-    """Every hyperparameter of one deep run.
+class DeepConfig(RunConfig):
+    """Every hyperparameter of one run of the deep learner.
 
-    - ``gamma``: discount, in (0, 1]; a task ``d`` steps from acceptance is worth ``gamma ** (d - 1)``.
-    - ``epsilon``: exploration rate of the epsilon-greedy and round-robin behaviours at
-      the end of the schedule; ``epsilon_start`` at step 0, linear over
-      ``epsilon_decay_steps`` (0: constant ``epsilon``).
-    - ``horizon``: steps of one episode (>= 1); also the evaluation's limit.
-    - ``steps``: environment steps of the run; ``eval_interval``: steps between greedy
-      evaluations of every task (the learning curves).
-    - ``seed``: seeds the run's one ``numpy.random.Generator`` (actions, minibatches,
-      and the seed of the network's initialisation).
+    The shared fields (``gamma``, ``epsilon``, ``horizon``, ``steps``, ``eval_interval``,
+    ``seed``, ``chunk_steps``) are :class:`~ltlaux.learning.config.RunConfig`'s; here
+    ``epsilon`` is the exploration rate at the end of a schedule that starts at
+    ``epsilon_start`` and falls linearly over ``epsilon_decay_steps`` (0: constant
+    ``epsilon``). The seed drives the behaviour's uniforms and, through a generator of its
+    own derived from it, the network's initialisation and the minibatches. The deep
+    learner adds:
     - ``hidden``: widths of the hidden layers; ``lr``: Adam step size; ``batch_size``:
       relabelled transitions per update; ``buffer_size``: real transitions kept (each
       stored for every automaton state with ``relabel="all"``); ``learning_starts``:
       steps before the first update; ``train_every``: steps between updates;
-      ``gradient_steps``: updates each time.
+      ``gradient_steps``: updates each time; ``chunk_steps``: steps between two returns to
+      the loop (progress, Ctrl-C, checkpoints).
     - ``target_update``: hard copy to the target network every so many updates
       (``tau`` = 1), or Polyak averaging with rate ``tau`` < 1 at every update.
     - ``huber_delta``: the Huber loss's threshold; ``max_grad_norm``: gradient clipping.
@@ -65,6 +57,8 @@ class DeepConfig:
     ...
     ltlaux.errors.ConfigError: expected relabel one of 'all', 'behaviour', got 'none'
     """
+
+    learner: ClassVar[str] = "deep"
 
     gamma: float = 0.9
     epsilon: float = 0.1
@@ -87,23 +81,20 @@ class DeepConfig:
     max_grad_norm: float = 10.0
     relabel: str = "all"
     double: bool = True
+    chunk_steps: int = 1_000
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "hidden", tuple(self.hidden))
-        _real("gamma", self.gamma, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
-        _real("epsilon", self.epsilon, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
-        _real("epsilon_start", self.epsilon_start, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
-        _real("lr", self.lr, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
-        _real("tau", self.tau, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
-        _real("huber_delta", self.huber_delta, lambda v: v > 0 and math.isfinite(v), "a finite number > 0")
-        _real("max_grad_norm", self.max_grad_norm, lambda v: v > 0, "> 0")
-        for name, low in (("epsilon_decay_steps", 0), ("horizon", 1), ("steps", 0), ("eval_interval", 1),
-                          ("seed", 0), ("batch_size", 1), ("buffer_size", 1), ("learning_starts", 0),
+        self.check_shared()
+        check_real("epsilon_start", self.epsilon_start, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
+        check_real("lr", self.lr, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
+        check_real("tau", self.tau, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
+        check_real("huber_delta", self.huber_delta, lambda v: v > 0 and math.isfinite(v), "a finite number > 0")
+        check_real("max_grad_norm", self.max_grad_norm, lambda v: v > 0, "> 0")
+        for name, low in (("epsilon_decay_steps", 0), ("batch_size", 1), ("buffer_size", 1), ("learning_starts", 0),
                           ("train_every", 1), ("gradient_steps", 1), ("target_update", 1)):
-            value = getattr(self, name)
-            if not _is_int(value) or value < low:
-                raise ConfigError(f"expected {name} an integer >= {low}, got {value!r}")
-        if not self.hidden or not all(_is_int(h) and h >= 1 for h in self.hidden):
+            check_int(name, getattr(self, name), low)
+        if not self.hidden or not all(isinstance(h, int) and not isinstance(h, bool) and h >= 1 for h in self.hidden):
             raise ConfigError(f"expected hidden a non-empty tuple of integers >= 1, got {self.hidden!r}")
         if self.relabel not in RELABEL_MODES:
             raise ConfigError(f"expected relabel one of {', '.join(repr(m) for m in RELABEL_MODES)}, got {self.relabel!r}")
@@ -121,43 +112,3 @@ class DeepConfig:
             return float(self.epsilon)
         frac = step / self.epsilon_decay_steps
         return float(self.epsilon_start + frac * (self.epsilon - self.epsilon_start))
-
-    def replace(self, **changes: Any) -> DeepConfig:
-        """A copy with some fields changed (validated again).
-
-        >>> DeepConfig().replace(steps=10).steps
-        10
-        """
-        return dataclasses.replace(self, **changes)
-
-    def to_dict(self) -> dict[str, Any]:
-        """The fields as a JSON-ready dictionary.
-
-        >>> DeepConfig().to_dict()["hidden"]
-        [256, 256]
-        """
-        d = dataclasses.asdict(self)
-        d["hidden"] = list(self.hidden)
-        return d
-
-    @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> DeepConfig:
-        """Build from :meth:`to_dict` output; unknown keys are errors.
-
-        >>> DeepConfig.from_dict({"steps": 5, "hidden": [8]}).hidden
-        (8,)
-        >>> DeepConfig.from_dict({"stepz": 5})
-        Traceback (most recent call last):
-        ...
-        ltlaux.errors.ConfigError: expected a DeepConfig field, got 'stepz'
-        """
-        names = {f.name for f in dataclasses.fields(cls)}
-        for key in data:
-            if key not in names:
-                raise ConfigError(f"expected a DeepConfig field, got {key!r}")
-        return cls(**data)
-
-
-def _real(name: str, value: object, ok: Any, what: str) -> None:
-    if not _is_real(value) or not ok(float(value)):  # type: ignore[arg-type]
-        raise ConfigError(f"expected {name} {what}, got {value!r}")

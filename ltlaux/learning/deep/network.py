@@ -1,7 +1,7 @@
 """The task-conditioned Q-network: ``Q(observation features, automaton state) -> |A| values``.
 
 The automaton state (one of the merged non-terminal states of every task, see
-:class:`ltlaux.learning.deep.relabel.StateSpace`) enters through a learned embedding added to the
+:class:`ltlaux.learning.states.TaskStates`) enters through a learned embedding added to the
 first layer, which is exactly a linear layer over ``[features, one-hot(state)]``.
 Initialisation draws from a ``torch.Generator`` seeded by the caller (no global state).
 

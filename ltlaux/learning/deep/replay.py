@@ -1,20 +1,24 @@
-"""One replay buffer of relabelled transitions.
+"""One replay buffer of real transitions, relabelled for every automaton state when sampled.
 
-A slot holds one real transition (raw observation, action, raw next observation) and
-``K`` relabelled rows of it: ``(state, next_state, reward, done)``, one per automaton
-state when every state is relabelled (``K = U``), or the behaviour task's only (``K =
-1``, the ablation). Sampling is uniform over the stored rows, which is uniform over the
-``size * K`` relabelled transitions, as if each were a separate entry (CRM stores them
-so), while each observation is stored once. The oldest slot is overwritten when full.
+A slot holds one real transition: the raw observation, the action, the raw next
+observation, the next observation's letter (its column in the state space's tables), the
+environment's termination, and the behaviour's automaton state before the step. A sampled
+row is a pair (slot, automaton state ``u``): its next state, reward and end are read from
+the tables of the merged automaton states (:meth:`ltlaux.learning.states.TaskStates.relabel`),
+so each slot stands for ``U`` counterfactual rows, one per state, as if each were its own
+entry (CRM stores them so), while the observation is stored once and rewards come from the
+tasks' reward machines exactly as the tabular learner's do.
 
->>> import numpy as np
->>> buf = ReplayBuffer(capacity=2, rows=2, obs_shape=(), obs_dtype=np.int64)
->>> buf.add(0, 1, 3, np.array([0, 1]), np.array([0, 2]), np.array([0.0, 1.0]), np.array([False, True]))
->>> buf.size, buf.num_rows
-(1, 2)
->>> batch = buf.sample(np.random.default_rng(0), 4)
->>> sorted(set(batch["state"].tolist()))
-[0, 1]
+- ``relabel="all"`` (the counterfactual learner): rows are uniform over ``size x U``;
+- ``relabel="behaviour"`` (the ablation): only the behaviour's own state of each slot.
+
+>>> from ltlaux.learning.states import TaskStates
+>>> states = TaskStates.from_tasks(["F(a & F b)"], letters=[(), ("a",), ("b",)])
+>>> buf = ReplayBuffer(capacity=4, obs_shape=(), obs_dtype=np.int64)
+>>> buf.add(0, 1, 3, column=2, terminated=False, state=0)
+>>> batch = buf.sample(np.random.default_rng(0), 6, states, "all")
+>>> sorted(zip(batch["state"].tolist(), batch["next_state"].tolist(), batch["reward"].tolist()))
+[(0, 0, 0.0), (0, 0, 0.0), (0, 0, 0.0), (1, 2, 1.0), (1, 2, 1.0), (1, 2, 1.0)]
 """
 
 from __future__ import annotations
@@ -23,88 +27,91 @@ from typing import Any
 
 import numpy as np
 
+from ltlaux.errors import CheckpointError
+
 __all__ = ["ReplayBuffer"]
 
-_ARRAYS = ("obs", "action", "next_obs", "state", "next_state", "reward", "done")
+_ARRAYS = ("obs", "action", "next_obs", "column", "terminated", "state")
 
 
 class ReplayBuffer:
-    """Ring buffer of ``capacity`` real transitions x ``rows`` relabelled rows each.
+    """Ring buffer of ``capacity`` real transitions (the oldest overwritten when full).
 
-    >>> buf = ReplayBuffer(capacity=1, rows=1, obs_shape=(2,), obs_dtype=np.float32)
+    >>> buf = ReplayBuffer(capacity=1, obs_shape=(2,), obs_dtype=np.float32)
     >>> for k in range(3):
-    ...     buf.add(np.full(2, k), 0, np.full(2, k + 1), np.array([0]), np.array([0]), np.array([0.0]), np.array([False]))
+    ...     buf.add(np.full(2, k), 0, np.full(2, k + 1), column=0, terminated=False, state=0)
     >>> buf.size, buf.obs[0].tolist(), buf.added
     (1, [2.0, 2.0], 3)
     """
 
-    def __init__(self, capacity: int, rows: int, obs_shape: tuple[int, ...], obs_dtype: Any) -> None:
+    def __init__(self, capacity: int, obs_shape: tuple[int, ...], obs_dtype: Any) -> None:
         self.capacity = int(capacity)
-        self.rows = int(rows)
         self.obs = np.zeros((self.capacity, *obs_shape), dtype=obs_dtype)
         self.next_obs = np.zeros((self.capacity, *obs_shape), dtype=obs_dtype)
         self.action = np.zeros(self.capacity, dtype=np.int64)
-        self.state = np.zeros((self.capacity, self.rows), dtype=np.int32)
-        self.next_state = np.zeros((self.capacity, self.rows), dtype=np.int32)
-        self.reward = np.zeros((self.capacity, self.rows), dtype=np.float32)
-        self.done = np.zeros((self.capacity, self.rows), dtype=bool)
+        self.column = np.zeros(self.capacity, dtype=np.int64)
+        self.terminated = np.zeros(self.capacity, dtype=bool)
+        self.state = np.zeros(self.capacity, dtype=np.int64)
         self.pos = 0
         self.size = 0
         self.added = 0
 
-    @property
-    def num_rows(self) -> int:
-        """Relabelled transitions stored now (``size * rows``)."""
-        return self.size * self.rows
-
-    def add(self, obs: Any, action: int, next_obs: Any, state: np.ndarray, next_state: np.ndarray,
-            reward: np.ndarray, done: np.ndarray) -> None:
-        """Store one real transition with its ``rows`` relabelled rows (arrays of length ``rows``)."""
+    def add(self, obs: Any, action: int, next_obs: Any, *, column: int, terminated: bool, state: int) -> None:
+        """Store one real transition (``state``: the behaviour's automaton state before it)."""
         i = self.pos
         self.obs[i] = obs
         self.next_obs[i] = next_obs
         self.action[i] = action
+        self.column[i] = column
+        self.terminated[i] = terminated
         self.state[i] = state
-        self.next_state[i] = next_state
-        self.reward[i] = reward
-        self.done[i] = done
         self.pos = (i + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
         self.added += 1
 
-    def sample(self, rng: np.random.Generator, batch_size: int) -> dict[str, np.ndarray]:
-        """``batch_size`` rows drawn uniformly with replacement (one ``rng.integers`` call)."""
-        flat = rng.integers(0, self.size * self.rows, size=batch_size)
-        slot, j = np.divmod(flat, self.rows)
-        return {
-            "obs": self.obs[slot],
-            "action": self.action[slot],
-            "next_obs": self.next_obs[slot],
-            "state": self.state[slot, j],
-            "next_state": self.next_state[slot, j],
-            "reward": self.reward[slot, j],
-            "done": self.done[slot, j],
-        }
+    def sample(self, rng: np.random.Generator, batch_size: int, states: Any, relabel: str) -> dict[str, np.ndarray]:
+        """``batch_size`` rows drawn uniformly with replacement (one ``rng.integers`` call),
+        relabelled from ``states``' tables: ``done`` is the automaton's end or the env's termination.
 
-    def state_dict(self) -> dict[str, Any]:
-        """Everything, for a checkpoint (arrays copied).
-
-        >>> buf = ReplayBuffer(3, 1, (), np.int64); again = ReplayBuffer(3, 1, (), np.int64)
-        >>> buf.add(5, 0, 6, np.array([0]), np.array([0]), np.array([0.0]), np.array([False]))
-        >>> again.load_state_dict(buf.state_dict()); again.obs.tolist(), again.size
-        ([5, 0, 0], 1)
+        >>> from ltlaux.learning.states import TaskStates
+        >>> s = TaskStates.from_tasks(["F a"], letters=[(), ("a",)])
+        >>> buf = ReplayBuffer(2, (), np.int64); buf.add(0, 1, 1, column=0, terminated=True, state=0)
+        >>> b = buf.sample(np.random.default_rng(0), 2, s, "behaviour"); b["done"].tolist(), b["reward"].tolist()
+        ([True, True], [0.0, 0.0])
         """
-        d: dict[str, Any] = {k: getattr(self, k).copy() for k in _ARRAYS}
-        d.update(pos=self.pos, size=self.size, added=self.added)
-        return d
+        if relabel == "all":
+            flat = rng.integers(0, self.size * states.num_states, size=batch_size)
+            slot, u = np.divmod(flat, states.num_states)
+        else:
+            slot = rng.integers(0, self.size, size=batch_size)
+            u = self.state[slot]
+        column = self.column[slot]
+        nxt, reward, end = states.relabel(column, u)
+        return {"obs": self.obs[slot], "action": self.action[slot], "next_obs": self.next_obs[slot],
+                "state": u.astype(np.int64), "next_state": nxt.astype(np.int64),
+                "reward": reward.astype(np.float32), "done": end | self.terminated[slot]}
 
-    def load_state_dict(self, d: dict[str, Any]) -> None:
-        """Restore :meth:`state_dict` output (same capacity and row count)."""
+    def arrays(self) -> dict[str, np.ndarray]:
+        """The stored transitions, for a checkpoint (the filled part only)."""
+        return {k: getattr(self, k)[:self.size] for k in _ARRAYS}
+
+    def meta(self) -> dict[str, int]:
+        """Position, size and count, for a checkpoint."""
+        return {"pos": self.pos, "size": self.size, "added": self.added}
+
+    def load(self, arrays: dict[str, np.ndarray], meta: dict[str, Any], where: str) -> None:
+        """Restore :meth:`arrays` and :meth:`meta` output (same capacity and observation shape).
+
+        >>> buf = ReplayBuffer(3, (), np.int64); again = ReplayBuffer(3, (), np.int64)
+        >>> buf.add(5, 0, 6, column=1, terminated=False, state=0)
+        >>> again.load(buf.arrays(), buf.meta(), "x"); again.obs.tolist(), again.size, int(again.column[0])
+        ([5, 0, 0], 1, 1)
+        """
+        size = int(meta["size"])
         for k in _ARRAYS:
-            arr = np.asarray(d[k])
-            if arr.shape != getattr(self, k).shape:
-                from ltlaux.errors import CheckpointError
-
-                raise CheckpointError(f"expected replay array {k} of shape {getattr(self, k).shape}, got {arr.shape}")
-            setattr(self, k, arr.astype(getattr(self, k).dtype, copy=True))
-        self.pos, self.size, self.added = int(d["pos"]), int(d["size"]), int(d["added"])
+            arr = np.asarray(arrays[k])
+            want = (size, *getattr(self, k).shape[1:])
+            if arr.shape != want or size > self.capacity:
+                raise CheckpointError(f"expected replay array {k} of shape {want}, got {arr.shape} in {where}")
+            getattr(self, k)[:size] = arr
+        self.pos, self.size, self.added = int(meta["pos"]), size, int(meta["added"])

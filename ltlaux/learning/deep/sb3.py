@@ -2,7 +2,7 @@
 
 :class:`CounterfactualEnv` wraps an environment for one task at a time (the behaviour):
 its observation is ``[features(obs), one-hot(automaton state)]`` over the merged
-automaton states of *every* task (:class:`ltlaux.learning.deep.StateSpace`), its reward and end
+automaton states of *every* task (:class:`ltlaux.learning.states.TaskStates`, every state), its reward and end
 come from the behaviour task's reward machine, and each step's ``info`` carries the
 letter's column. :class:`CounterfactualReplayBuffer`, given to SB3's ``DQN`` as its
 ``replay_buffer_class``, stores each real transition once for every automaton state
@@ -29,7 +29,7 @@ import gymnasium as gym
 import numpy as np
 
 from ltlaux.learning.deep.features import CallableFeatures, Features, features_for
-from ltlaux.learning.deep.relabel import StateSpace
+from ltlaux.learning.states import TaskStates
 from ltlaux.errors import ConfigError
 from ltlaux.envs.labelling import resolve_labeller
 
@@ -57,7 +57,7 @@ class CounterfactualEnv(gym.Wrapper):
     def __init__(self, env: gym.Env, tasks: Iterable[Any], *, features: Any = None, labeller: Any = None,
                  horizon: int | None = None, task: int = 0) -> None:
         super().__init__(env)
-        self.space = StateSpace.from_tasks(list(tasks))
+        self.space = TaskStates.from_tasks(list(tasks))
         if features is None:
             self.features: Features = features_for(env.observation_space)
         elif isinstance(features, Features):
@@ -91,10 +91,10 @@ class CounterfactualEnv(gym.Wrapper):
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         obs, _, terminated, truncated, info = self.env.step(action)
         col = self.space.column(frozenset(self.labeller(obs, info)))
+        reward = float(self.space.reward[self.u, col])
         self.u = int(self.space.delta[self.u, col])
         self.t += 1
         info = dict(info, ltlaux_column=col, ltlaux_env_terminated=bool(terminated))
-        reward = float(self.u == self.space.accept_id)
         over = self.u >= self.space.num_states
         truncated = bool(truncated) or (self.horizon is not None and self.t >= self.horizon)
         return self._obs(obs, self.u), reward, bool(over or terminated), truncated, info
@@ -111,7 +111,7 @@ class CounterfactualReplayBuffer(_SB3ReplayBuffer):
     'ReplayBuffer'
     """
 
-    def __init__(self, *args: Any, space: StateSpace, feature_dim: int, **kwargs: Any) -> None:
+    def __init__(self, *args: Any, space: TaskStates, feature_dim: int, **kwargs: Any) -> None:
         kwargs["optimize_memory_usage"] = False      # rows of one step are not consecutive observations
         kwargs["handle_timeout_termination"] = False  # every row carries its own exact done
         super().__init__(*args, **kwargs)
@@ -131,7 +131,7 @@ class CounterfactualReplayBuffer(_SB3ReplayBuffer):
             nxt = self.space.delta[:, col]
             rows_obs = np.concatenate([np.broadcast_to(obs[i, :F], (U, F)), eye[:U]], axis=1)
             rows_next = np.concatenate([np.broadcast_to(next_obs[i, :F], (U, F)), eye[nxt]], axis=1)
-            rows_reward = (nxt == self.space.accept_id).astype(np.float32)
+            rows_reward = self.space.reward[:, col].astype(np.float32)
             rows_done = ((nxt >= U) | bool(infos[i].get("ltlaux_env_terminated", False))).astype(np.float32)
             idx = (self.pos + np.arange(U)) % self.buffer_size
             self.observations[idx, i] = rows_obs.reshape((U, *self.obs_shape))

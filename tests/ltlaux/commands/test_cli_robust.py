@@ -86,7 +86,7 @@ def test_3_resume_with_checkpoint_writes_the_new_path(capsys, tmp_path):
     code, out, _ = run(capsys, "train", "--resume", str(e), "--checkpoint", str(e2), "--steps", "4000", "--json")
     assert code == 0 and strict_loads(out)["steps"] == 4000
     assert e.read_bytes() == before                                  # the resumed file is left as it was
-    from ltlaux.learning.train import Trainer
+    from ltlaux.learning.trainer import Trainer
     import homegrid
 
     assert Trainer.load(homegrid.make(), e2).step == 4000
@@ -112,8 +112,8 @@ def test_4_resume_refuses_changed_flags_by_name(capsys, tmp_path):
 def test_5_ctrl_c_saves_a_final_checkpoint_and_says_how_many_steps(capsys, monkeypatch, tmp_path):
     """A real SIGINT in the middle of training: the checkpoint holds what was done, and resumes bit-identically."""
     import homegrid
-    kernel_module = importlib.import_module("ltlaux.learning.kernel")
-    from ltlaux.learning.train import Trainer
+    kernel_module = importlib.import_module("ltlaux.learning.tabular.kernel")
+    from ltlaux.learning.trainer import Trainer
 
     path, ref = tmp_path / "x.ckpt", tmp_path / "ref.ckpt"
     real = kernel_module.run_steps
@@ -145,7 +145,7 @@ def test_5_ctrl_c_saves_a_final_checkpoint_and_says_how_many_steps(capsys, monke
 
 
 def test_5_ctrl_c_without_checkpoint_says_nothing_was_saved(capsys, monkeypatch):
-    kernel_module = importlib.import_module("ltlaux.learning.kernel")
+    kernel_module = importlib.import_module("ltlaux.learning.tabular.kernel")
 
     real = kernel_module.run_steps
 
@@ -188,7 +188,7 @@ def test_7_trace_names_are_checked(capsys):
 
 
 def test_8_an_unsatisfiable_target_is_refused_before_training(capsys, monkeypatch):
-    kernel_module = importlib.import_module("ltlaux.learning.kernel")
+    kernel_module = importlib.import_module("ltlaux.learning.tabular.kernel")
 
     monkeypatch.setattr(kernel_module, "run_steps", lambda *a: pytest.fail("trained an unsatisfiable task"))
     code, _, err = run(capsys, "train", "F(fridge & stove)", "--steps", "3000000")

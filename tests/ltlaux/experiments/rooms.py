@@ -38,6 +38,12 @@ START = INDEX[(2, 2)]
 LABELS = tuple(frozenset({LAYOUT[y][x]}) if LAYOUT[y][x] in "abcd" else frozenset() for x, y in CELLS)
 
 
+def info_copy(obs: Any, info: Any) -> frozenset[str]:
+    """``info["propositions"]`` read by a function of the user's (the learner cannot tell it
+    gives the env's own labels, so it treats the optima as unknown)."""
+    return frozenset(info.get("propositions", ()))
+
+
 def label(obs: Any, info: Any) -> frozenset[str]:
     """The object on cell ``obs``, if any."""
     return LABELS[int(obs)]

@@ -101,7 +101,14 @@ def test_office_step_route_returns_are_the_array_route_normalised_times_the_opti
                        explore_steps=2_000).with_changes(steps=20_000, eval_interval=5_000, q_init=2.0, gamma=0.9)
     aux = auxiliary_sets(base)[0]["taskexplore"]
     arrays = run_one("ours", 0, aux, base)
-    step = run_one("ours", 0, aux, base.with_changes(labeller="ltlaux.envs.labelling:info_labeller"))
+    # the env's own labels through step: the optima are still exact, the records equal the array route's
+    own = run_one("ours", 0, aux, base.with_changes(labeller="ltlaux.envs.labelling:info_labeller"))
+    assert own.return_kind == "normalised" and own.optimal_steps == arrays.optimal_steps
+    assert np.allclose(own.target_return, arrays.target_return, atol=1e-12)      # gamma ** k in Python vs compiled
+    assert np.allclose(own.aux_task_return, arrays.aux_task_return, atol=1e-12, equal_nan=True)
+    assert own.zone_share_all == arrays.zone_share_all and own.visits == arrays.visits
+    # a labeller of the user's (the same labels, but the learner cannot know that): optima unknown
+    step = run_one("ours", 0, aux, base.with_changes(labeller="tests.ltlaux.experiments.rooms:info_copy"))
     assert arrays.return_kind == "normalised" and step.return_kind == "discounted"
     assert arrays.optimal_steps[0] == 15 and step.optimal_steps[0] == -1
     assert arrays.target_return[-1] == pytest.approx(1.0)
@@ -148,8 +155,6 @@ def test_cli_env_args_reach_gymnasium_make(tmp_path, capsys):
     (["--env-arg", "is_slippery=false"], "expected --env ENV_ID with --env-arg, got --env-arg is_slippery=false alone"),
     (["--env", ROOMS, "--task", "F a", "--labeller", "tests.ltlaux.experiments.rooms"],
      "expected --labeller MODULE:FUNCTION, got 'tests.ltlaux.experiments.rooms'"),
-    (["--env", ROOMS, "--task", "F a", "--learner", "deep"],
-     f"expected --learner tabular with --env (the deep learner needs a homegrid house), got --learner deep with --env {ROOMS}"),
     (["--env", ROOMS, "--task", "F a", "--labeller", ROOMS_LABEL, "--context", "descriptions"],
      f"expected --context names, experience or hybrid with --env {ROOMS} (it has no object catalogue, so no "
      "descriptions), got descriptions"),

@@ -102,7 +102,7 @@ def test_corrupted_payload_message(tmp_path):
 _CHILD = r"""
 import os, stat, sys, time
 from tests.ltlaux.learning.worlds import line_world, LineTask
-from ltlaux.learning.train import Trainer
+from ltlaux.learning.trainer import Trainer
 
 # fault injection: a slow disk, so that kills land inside writes as well as between them
 real_fsync = os.fsync
@@ -133,7 +133,7 @@ def test_twenty_sigkills_leave_a_loadable_previous_checkpoint(tmp_path):
     """A training process saving in a loop is SIGKILLed 20 times at random moments; every
     time the checkpoint on disk loads, and it is a state of the uninterrupted run."""
     from tests.ltlaux.learning.worlds import LineTask, line_world
-    from ltlaux.learning.train import Trainer
+    from ltlaux.learning.trainer import Trainer
 
     rng = np.random.default_rng(20)
     path = tmp_path / "run.ckpt"
@@ -167,7 +167,7 @@ def test_twenty_sigkills_leave_a_loadable_previous_checkpoint(tmp_path):
 
 def test_a_path_of_the_wrong_type_is_a_checkpoint_error():
     from tests.ltlaux.learning.worlds import line_world
-    from ltlaux.learning.train import Trainer
+    from ltlaux.learning.trainer import Trainer
 
     message = "expected a checkpoint path (str or os.PathLike), got int"
     with pytest.raises(CheckpointError, match="^" + re.escape(message) + "$"):

@@ -7,7 +7,7 @@ from hypothesis import given, settings
 
 import homegrid
 from ltlaux.learning import TrainConfig, train
-from ltlaux.learning.train import world_of
+from ltlaux.learning.sources import world_of
 from tests.ltlaux.learning.tasks import PAPER_TASK, mixed_aux
 from tests.strategies import learn_behaviours, learn_maps_and_tasks, learn_seeds
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 from hypothesis import given, settings
 
 import homegrid
-from ltlaux.learning.train import world_of
+from ltlaux.learning.sources import world_of
 from tests.strategies import learn_small_maps
 
 

@@ -8,7 +8,7 @@ from hypothesis import given, settings
 import automata
 import homegrid
 from ltlaux.learning import TrainConfig
-from ltlaux.learning.train import Trainer
+from ltlaux.learning.trainer import Trainer
 from tests.ltlaux.learning.reference import bfs_optimum
 from tests.ltlaux.learning.tasks import PAPER_TASK, mixed_aux
 from tests.strategies import learn_maps_and_tasks
@@ -38,7 +38,7 @@ def test_unreachable_and_decided_tasks_have_no_optimum():
     # the paper task needs 48 > 30 steps: no optimum within the horizon
     trainer = _check_optimum(env, ["F fridge", "F(fridge & stove)", "!fridge", PAPER_TASK], cfg)
     assert trainer.optimum.steps.tolist()[1:] == [-1, 0, 48]
-    e = trainer.evaluate()
+    e = trainer.greedy_rollouts()
     assert np.isnan(e.normalised[1:]).all()
     assert e.success.tolist()[1:] == [False, True, False]   # "!fridge" holds at the start
 

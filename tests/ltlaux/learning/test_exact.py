@@ -11,7 +11,7 @@ from hypothesis import assume, given, settings
 import automata
 import homegrid
 from ltlaux.learning import EarlyAcceptanceWarning, TrainConfig
-from ltlaux.learning.train import Trainer
+from ltlaux.learning.trainer import Trainer
 from tests.ltlaux.learning.reference import ReferenceLearner
 from tests.ltlaux.learning.tasks import PAPER_TASK, mixed_aux
 from tests.strategies import learn_behaviours, learn_kernel_configs, learn_maps_and_tasks

@@ -12,7 +12,7 @@ import automata
 from ltlaux.errors import ConfigError
 from ltlaux.learning import TrainConfig, train
 from tests.ltlaux.learning.worlds import line_world
-from ltlaux.learning.train import Trainer
+from ltlaux.learning.trainer import Trainer
 from tests.ltlaux.learning.reference import ArrayEnv, ReferenceLearner, bfs_optimum
 from tests.strategies import learn_behaviours, learn_seeds
 

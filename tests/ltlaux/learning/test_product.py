@@ -12,7 +12,7 @@ import automata
 import homegrid
 from ltlaux.errors import ConfigError
 from ltlaux.learning import build_bank, early_acceptance
-from ltlaux.learning.train import Trainer
+from ltlaux.learning.trainer import Trainer
 from tests.ltlaux.learning.tasks import sequence
 from tests.strategies import automata_cosafe_formulas, automata_formulas, learn_tasks
 

@@ -11,7 +11,8 @@ from hypothesis import given, settings
 import homegrid
 from ltlaux.errors import CheckpointError, ConfigError
 from ltlaux.learning import TrainConfig, load_bank, resume, train
-from ltlaux.learning.train import Trainer, _fingerprint
+from ltlaux.learning.trainer import Trainer
+from ltlaux.learning.sources import world_fingerprint as _fingerprint
 from tests.ltlaux.learning.tasks import PAPER_TASK, mixed_aux
 from tests.strategies import learn_behaviours, learn_seeds, learn_steps
 
@@ -130,9 +131,9 @@ def test_steps_keyword_and_bad_config(house):
     env, _ = house
     run = train(env, "F fridge", [], steps=1_000, seed=0)
     assert run.steps == 1_000 and run.config.steps == 1_000
-    with pytest.raises(ConfigError, match=re.escape("expected config a TrainConfig, got dict")):
+    with pytest.raises(ConfigError, match=re.escape("expected config a TrainConfig or a DeepConfig, got dict")):
         train(env, "F fridge", [], config={"steps": 5})
-    with pytest.raises(ConfigError, match=re.escape("expected config a TrainConfig, got dict")):
+    with pytest.raises(ConfigError, match=re.escape("expected config a TrainConfig or a DeepConfig, got dict")):
         train(env, "F fridge", [], config={"steps": 5}, steps=3)
 
 

@@ -14,10 +14,10 @@ import pytest
 ])
 def test_deep_train_fails_in_one_line_before_any_work(argv, message, capsys, tmp_path, monkeypatch):
     from ltlaux.cli import main
-    from ltlaux.learning.deep import DeepTrainer
+    from ltlaux.learning.trainer import Trainer
 
     monkeypatch.chdir(tmp_path)
-    monkeypatch.setattr(DeepTrainer, "create", lambda *a, **k: pytest.fail("trained before the checks"))
+    monkeypatch.setattr(Trainer, "create", lambda *a, **k: pytest.fail("trained before the checks"))
     assert main(argv + ["--no-progress"]) == 2
     err = capsys.readouterr().err.strip()
     assert err == f"ltlaux train: error: {message}"

@@ -9,7 +9,7 @@ import torch
 pytest.importorskip("stable_baselines3")
 
 from ltlaux.learning.deep.sb3 import CounterfactualEnv, counterfactual_dqn, evaluate_sb3  # noqa: E402
-from tests.ltlaux.learning.deep.test_train import TASKS, room  # noqa: E402
+from tests.ltlaux.learning.deep.test_learner import TASKS, room  # noqa: E402
 
 torch.set_num_threads(1)
 

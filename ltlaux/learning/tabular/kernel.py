@@ -1,7 +1,8 @@
 """Compiled (numba) kernels: training stretches, greedy rollouts, exact optima.
 
-Everything here works on plain arrays; :mod:`ltlaux.learning.trainer` prepares them.
-Greedy rollouts and exact optima are in :mod:`ltlaux.learning.evaluation`.
+Everything here works on plain arrays; :class:`~ltlaux.learning.tabular.learner.TabularLearner`
+prepares them. Greedy rollouts are in :mod:`ltlaux.learning.tabular.rollouts`, exact
+optima in :mod:`ltlaux.learning.optimum`, the counter vector in :mod:`ltlaux.learning.counters`.
 
 Conventions shared by the kernels:
 
@@ -27,6 +28,7 @@ is 1, 0 or ``gamma * max_a' Q[u', s', a']``.
 >>> import numpy as np
 >>> q = np.zeros((2, 1, 2)); delta_t = np.array([[0, 1, 2], [1, 1, 2]], dtype=np.int32)
 >>> next_cell = np.array([[0, 1], [1, 1]], dtype=np.int32); label_id = np.array([0, 1], dtype=np.int32)
+>>> from ltlaux.learning.counters import S_EPISODE, new_state
 >>> reward_t = np.array([[0.0], [1.0]]); state = new_state(0, 0)
 >>> counts = np.zeros((3, 2), dtype=np.int64)
 >>> run_steps(q, delta_t, reward_t, next_cell, label_id, 0, np.array([0], dtype=np.int32),
@@ -41,14 +43,9 @@ from __future__ import annotations
 import numpy as np
 from numba import njit
 
+from ltlaux.learning.counters import S_ACCEPTED, S_CELL, S_EP_STEP, S_EPISODE, S_STEPS, S_UB, STATE_SIZE
+
 __all__ = [
-    "S_CELL",
-    "S_UB",
-    "S_EP_STEP",
-    "S_EPISODE",
-    "S_ACCEPTED",
-    "S_STEPS",
-    "new_state",
     "run_steps",
     "observe_packed",
     "pack",
@@ -56,28 +53,6 @@ __all__ = [
     "extended_delta_t",
     "reward_t",
 ]
-
-# Indices into the kernel's int64 state vector (it is part of every checkpoint).
-S_CELL = 0        # the agent's current cell
-S_UB = 1          # bank state of the current episode's behaviour task
-S_EP_STEP = 2     # steps taken in the current episode
-S_EPISODE = 3     # index of the current episode (= episodes finished so far)
-S_ACCEPTED = 4    # finished episodes whose behaviour task was satisfied
-S_STEPS = 5       # environment steps taken in the whole run
-STATE_SIZE = 6
-
-
-def new_state(start: int, start_state: int) -> np.ndarray:
-    """The kernel state at the first reset: at ``start``, behaviour task in ``start_state``.
-
-    >>> new_state(7, 0).tolist()
-    [7, 0, 0, 0, 0, 0]
-    """
-    state = np.zeros(STATE_SIZE, dtype=np.int64)
-    state[S_CELL] = start
-    state[S_UB] = start_state
-    return state
-
 
 def extended_delta_t(delta: np.ndarray) -> np.ndarray:
     """``delta (U, L)`` -> ``delta_t (L, U + 2)`` with the two terminal ids as fixed points.
@@ -263,6 +238,7 @@ def pack(state: np.ndarray, delta_t: np.ndarray, rew_t: np.ndarray, alpha: float
     argument count, and the step route makes one call per environment step.
     ``ib[:6]`` is the kernel state (the caller keeps a view of it).
 
+    >>> from ltlaux.learning.counters import new_state
     >>> ib, fb = pack(new_state(3, 0), extended_delta_t(np.array([[0, 1]], dtype=np.int32)),
     ...               np.array([[0.0], [1.0]]), 0.5, 0.9, 0.1, False)
     >>> ib[:6].tolist(), int(ib[IB_U]), int(ib[IB_L]), fb[:3].tolist()

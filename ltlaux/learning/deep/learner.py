@@ -1,0 +1,290 @@
+"""The deep learner: one task-conditioned Q-network over every automaton state, and a replay buffer.
+
+The pipeline is the tabular learner's (:mod:`ltlaux.learning.trainer`): the same merged
+automaton states with their reward-machine rewards, the same step loop, episodes,
+curves, optima, results and checkpoints. What differs is the value function and the
+update. Each real transition ``(s, a, s')`` with letter ``l'`` is stored once
+(:class:`~ltlaux.learning.deep.replay.ReplayBuffer`); a sampled row pairs it with any
+automaton state ``u`` of any task (counterfactual, as CRM) and reads ``u' = delta[u, l']``,
+``r = reward[u, l']`` and ``done`` (``u'`` terminal or the env terminated) from the tables.
+One network ``Q(features(s), u)`` (:class:`~ltlaux.learning.deep.network.QNetwork`) learns
+them all: Double DQN targets from a target network, the Huber loss, Adam, gradient
+clipping. Truncation (the horizon, the env's ``TimeLimit``) bootstraps.
+
+The behaviour draws its uniforms from the run's Generator, as the tabular learner's does;
+the network's initialisation and the minibatches come from a second Generator seeded from
+the run's seed (``[seed, 1]``), so that the result does not depend on where the run is
+cut into stretches, and a run resumed from a checkpoint continues as the pipeline's does.
+
+>>> import torch
+>>> from ltlaux.envs.examples import line_world
+>>> from ltlaux.learning import Trainer
+>>> from ltlaux.learning.deep.config import DeepConfig
+>>> torch.set_num_threads(1)
+>>> cfg = DeepConfig(steps=400, eval_interval=200, learning_starts=50, hidden=(16,), horizon=10,
+...                  epsilon_decay_steps=100, batch_size=16)
+>>> trainer = Trainer.create(line_world(3), "F goal", config=cfg)
+>>> run = trainer.run()
+>>> run.learner, run.curves.steps.tolist(), run.final_success, run.final_steps, run.optimal_steps
+('deep', [0, 200, 400], (True,), (2,), (2,))
+"""
+
+from __future__ import annotations
+
+import copy
+import time
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+import torch.nn.functional as F
+
+from ltlaux.errors import CheckpointError, ConfigError
+from ltlaux.learning.checkpoint import jsonable_rng_state, rng_from
+from ltlaux.learning.deep.config import DeepConfig
+from ltlaux.learning.deep.features import CallableFeatures, Features, features_for
+from ltlaux.learning.deep.network import Adam, QNetwork
+from ltlaux.learning.deep.replay import ReplayBuffer
+from ltlaux.learning.learner import Learner, StepHooks
+from ltlaux.learning.counters import S_CELL, S_EP_STEP, S_STEPS, S_UB
+
+__all__ = ["DeepLearner", "DeepModel", "make_features"]
+
+
+def make_features(features: Any, observation_space: Any) -> Features:
+    """A :class:`~ltlaux.learning.deep.features.Features` from ``features=`` (``None``: from the space).
+
+    >>> import gymnasium as gym
+    >>> make_features(None, gym.spaces.Discrete(3)).dim, make_features(lambda o: [o, o], gym.spaces.Discrete(3)).dim
+    (3, 2)
+    >>> make_features(5, gym.spaces.Discrete(3))
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected features a Features, a callable obs -> vector or None, got int
+    """
+    if features is None:
+        return features_for(observation_space)
+    if isinstance(features, Features):
+        return features
+    if callable(features):
+        return CallableFeatures(features, observation_space.sample())
+    raise ConfigError(f"expected features a Features, a callable obs -> vector or None, got {type(features).__name__}")
+
+
+class DeepLearner(Learner):
+    """The counterfactual DQN (see the module docstring) over ``states``' automaton states.
+
+    >>> import gymnasium as gym
+    >>> from ltlaux.learning.states import TaskStates
+    >>> learner = DeepLearner(TaskStates.from_tasks(["F a"]), DeepConfig(hidden=(8,)), gym.spaces.Discrete(4), 2)
+    >>> learner.online.state_in.num_embeddings, learner.greedy([0, 3], np.array([0, 3]), np.array([0, 0])).shape
+    (1, (2,))
+    """
+
+    name: ClassVar[str] = "deep"
+
+    def __init__(self, states: Any, config: DeepConfig, observation_space: Any, num_actions: int,
+                 features: Any = None) -> None:
+        if not isinstance(config, DeepConfig):
+            raise ConfigError(f"expected config a DeepConfig for the deep learner, got {type(config).__name__}")
+        self.states = states
+        self.config = config
+        self.features = make_features(features, observation_space)
+        self.num_actions = int(num_actions)
+        self.rng = np.random.default_rng([int(config.seed), 1])
+        init_seed = int(self.rng.integers(2**62))
+        self.sparse = int(getattr(self.features, "hot", 0)) > 0
+        self.online = QNetwork(self.features.dim, max(states.num_states, 1), self.num_actions, config.hidden,
+                               seed=init_seed, sparse=self.sparse)
+        self.target = copy.deepcopy(self.online)
+        for p in self.target.parameters():
+            p.requires_grad_(False)
+        self.optimiser = Adam(self.online.parameters(), lr=config.lr)
+        sample = np.asarray(observation_space.sample())
+        self.buffer = ReplayBuffer(config.buffer_size, sample.shape, sample.dtype)
+        self.updates = 0
+        self.timing = {"update": 0.0, "act": 0.0}
+        self._obs: Any = None
+        self._action = 0
+
+    # -- the network -------------------------------------------------------------------------
+
+    def _x(self, observations: Any) -> torch.Tensor:
+        batch = np.asarray(observations)
+        if self.sparse:
+            return torch.from_numpy(self.features.indices(batch))
+        return torch.from_numpy(self.features.batch(batch))
+
+    def q_values(self, observations: Any, states: np.ndarray, network: Any = None) -> torch.Tensor:
+        """``Q(features(obs), u)`` of a batch, ``(N, A)`` (the online network by default).
+
+        Terminal ids (no value) are read as state 0; callers mask them."""
+        u = torch.from_numpy(np.where(np.asarray(states) >= self.states.num_states, 0, states).astype(np.int64))
+        with torch.no_grad():
+            return (network or self.online)(self._x(observations), u)
+
+    def greedy(self, observations: list[Any], rows: np.ndarray, states: np.ndarray) -> np.ndarray:
+        """``argmax_a Q(obs, u)`` of every pair, one batched forward pass (ties: the lowest)."""
+        if len(observations) == 0:
+            return np.zeros(0, dtype=np.int64)
+        return torch.argmax(self.q_values(np.stack([np.asarray(o) for o in observations]), states), dim=1).numpy()
+
+    def targets(self, batch: dict[str, np.ndarray]) -> torch.Tensor:
+        """The regression targets of a minibatch: ``r + gamma * (1 - done) * Q_target(s', u', a*)``,
+        where ``a*`` is the online network's choice (Double DQN; the target network's max with
+        ``double=False``) and a done row (the automaton ended, or the env terminated) does not
+        bootstrap."""
+        cfg = self.config
+        n = self.states.num_states
+        x2 = self._x(batch["next_obs"])
+        u2 = torch.from_numpy(np.where(batch["next_state"] >= n, 0, batch["next_state"]).astype(np.int64))
+        done = torch.from_numpy(np.asarray(batch["done"], dtype=bool))
+        r = torch.from_numpy(np.asarray(batch["reward"], dtype=np.float32))
+        with torch.no_grad():
+            q_next_target = self.target(x2, u2)
+            if cfg.double:
+                best = self.online(x2, u2).argmax(dim=1, keepdim=True)
+                q_next = q_next_target.gather(1, best).squeeze(1)
+            else:
+                q_next = q_next_target.max(dim=1).values
+            return r + cfg.gamma * (~done).float() * q_next
+
+    def _update(self) -> None:
+        cfg = self.config
+        b = self.buffer.sample(self.rng, cfg.batch_size, self.states, cfg.relabel)
+        y = self.targets(b)
+        q = self.online(self._x(b["obs"]), torch.from_numpy(b["state"])).gather(
+            1, torch.from_numpy(b["action"])[:, None]).squeeze(1)
+        loss = F.huber_loss(q, y, delta=cfg.huber_delta)
+        self.optimiser.zero_grad()
+        loss.backward()
+        torch.nn.utils.clip_grad_norm_(self.online.parameters(), cfg.max_grad_norm)
+        self.optimiser.step()
+        self.updates += 1
+        self.sync_target()
+
+    def sync_target(self) -> None:
+        """After an update: Polyak averaging ``target <- (1 - tau) target + tau online`` when
+        ``tau < 1``, else a hard copy every ``target_update`` updates."""
+        cfg = self.config
+        with torch.no_grad():
+            if cfg.tau < 1.0:
+                for p, pt in zip(self.online.parameters(), self.target.parameters()):
+                    pt.mul_(1.0 - cfg.tau).add_(p, alpha=cfg.tau)
+            elif self.updates % cfg.target_update == 0:
+                self.target.load_state_dict(self.online.state_dict())
+
+    # -- the step hooks ------------------------------------------------------------------------
+
+    def step_hooks(self, tr: Any) -> StepHooks:
+        """``(choose, observe)``: store, update on schedule, act epsilon-greedy (see :mod:`ltlaux.learning.learner`)."""
+        cfg = self.config
+        states = self.states
+        random_actions = bool(tr.behaviour.random_actions)
+        num_actions = self.num_actions
+        buffer = self.buffer
+
+        def choose(obs: Any, s: int, ub: int, r1: float, r2: float) -> int:
+            eps = cfg.epsilon_at(int(tr.state[S_STEPS]))
+            if random_actions or r1 < eps or ub >= states.num_states:   # decided by the reset label: random
+                a = min(int(r2 * num_actions), num_actions - 1)
+            else:
+                t0 = time.perf_counter()
+                a = int(torch.argmax(self.q_values(np.asarray(obs)[None], np.array([ub])), dim=1)[0])
+                self.timing["act"] += time.perf_counter() - t0
+            self._obs, self._action = obs, a
+            return a
+
+        def observe(obs2: Any, s2: int, l: int, flags: int, r1: float, r2: float) -> int:
+            state = tr.state
+            ub = int(state[S_UB])
+            n = states.num_states
+            if ub < n or cfg.relabel == "all":      # a step from a decided start has no behaviour state to store
+                buffer.add(self._obs, self._action, obs2, column=l, terminated=bool(flags & 1), state=ub)
+            steps = int(state[S_STEPS]) + 1
+            state[S_STEPS] = steps
+            if steps >= cfg.learning_starts and steps % cfg.train_every == 0:
+                t0 = time.perf_counter()
+                for _ in range(cfg.gradient_steps):
+                    self._update()
+                self.timing["update"] += time.perf_counter() - t0
+            ub2 = ub if ub >= n else int(states.delta[ub, l])
+            state[S_UB] = ub2
+            state[S_EP_STEP] += 1
+            state[S_CELL] = s2
+            self._obs = obs2
+            if ub2 >= n:
+                return -1
+            if not flags & 2:
+                return -2
+            return choose(obs2, s2, ub2, r1, r2)
+
+        return choose, observe
+
+    # -- checkpoints and policies ----------------------------------------------------------------
+
+    def arrays(self) -> dict[str, np.ndarray]:
+        """Both networks, Adam's moments and the replay buffer, as arrays (no pickles)."""
+        out: dict[str, np.ndarray] = {}
+        for name, net in (("online", self.online), ("target", self.target)):
+            for k, v in net.state_dict().items():
+                out[f"deep.{name}.{k}"] = v.detach().cpu().numpy()
+        for i, (m, v) in enumerate(zip(self.optimiser.m, self.optimiser.v)):
+            out[f"deep.adam.m.{i}"] = m.cpu().numpy()
+            out[f"deep.adam.v.{i}"] = v.cpu().numpy()
+        out.update({f"deep.buffer.{k}": v for k, v in self.buffer.arrays().items()})
+        return out
+
+    def meta(self) -> dict[str, Any]:
+        """Counters, the minibatch Generator's state and the buffer's position (JSON)."""
+        return {"updates": self.updates, "adam_t": self.optimiser.t, "rng": jsonable_rng_state(self.rng),
+                "buffer": self.buffer.meta(), "timing": dict(self.timing), "action": int(self._action)}
+
+    def load(self, arrays: dict[str, np.ndarray], meta: dict[str, Any], where: str) -> None:
+        """Restore :meth:`arrays` and :meth:`meta` output (a checkpoint of the same run's settings)."""
+        try:
+            for name, net in (("online", self.online), ("target", self.target)):
+                keys = list(net.state_dict())
+                net.load_state_dict({k: torch.from_numpy(np.array(arrays[f"deep.{name}.{k}"])) for k in keys})
+            state = {"m": [torch.from_numpy(np.array(arrays[f"deep.adam.m.{i}"])) for i in range(len(self.optimiser.m))],
+                     "v": [torch.from_numpy(np.array(arrays[f"deep.adam.v.{i}"])) for i in range(len(self.optimiser.v))],
+                     "t": int(meta["adam_t"])}
+            self.optimiser.load_state_dict(state)
+        except (KeyError, RuntimeError) as exc:
+            raise CheckpointError(f"expected the deep learner's networks of this run's shape, got {type(exc).__name__}: "
+                                  f"{exc} in {where}") from None
+        prefix = "deep.buffer."
+        self.buffer.load({k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}, meta["buffer"], where)
+        self.rng = rng_from(meta["rng"], where)
+        self.updates = int(meta["updates"])
+        self.timing = {k: float(v) for k, v in meta["timing"].items()}
+        self._action = int(meta.get("action", 0))
+
+    def model(self, observations: Any) -> DeepModel:
+        """The greedy policy of every state, from the online network (:class:`DeepModel`)."""
+        return DeepModel(self)
+
+    def stats(self) -> dict[str, Any]:
+        """Network updates, transitions stored, the counterfactual rows they stand for, timings."""
+        rows = self.buffer.added * (self.states.num_states if self.config.relabel == "all" else 1)
+        return {"updates": self.updates, "transitions": self.buffer.added, "relabelled": rows,
+                "timing": dict(self.timing)}
+
+
+class DeepModel:
+    """``model(obs, u) -> action``: greedy on the online network (terminal states: action 0).
+
+    >>> import gymnasium as gym
+    >>> from ltlaux.learning.states import TaskStates
+    >>> m = DeepModel(DeepLearner(TaskStates.from_tasks(["F a"]), DeepConfig(hidden=(4,)), gym.spaces.Discrete(3), 2))
+    >>> m(0, 0) in (0, 1), m(0, 5)
+    (True, 0)
+    """
+
+    def __init__(self, learner: DeepLearner) -> None:
+        self.learner = learner
+
+    def __call__(self, obs: Any, u: int) -> int:
+        if not 0 <= int(u) < self.learner.states.num_states:
+            return 0
+        return int(self.learner.greedy([obs], np.array([0]), np.array([int(u)]))[0])
