@@ -32,17 +32,3 @@ settings.register_profile(
 )
 settings.register_profile("dev", deadline=None, max_examples=20)
 settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "ci"))
-
-
-import pytest  # noqa: E402
-
-
-@pytest.fixture(autouse=True)
-def _learning_examples(doctest_namespace: dict) -> None:
-    """Doctests of ltlaux.learning use the tiny example world and the entry points."""
-    import numpy as np
-
-    from ltlaux.learning import TrainConfig, train
-    from ltlaux.envs.examples import line_world
-
-    doctest_namespace.update(np=np, line_world=line_world, train=train, TrainConfig=TrainConfig)

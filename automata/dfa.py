@@ -22,12 +22,11 @@ from collections.abc import Callable, Iterable, Sequence
 
 import numpy as np
 import spot
-from spot import buddy
 
+from automata import dfa_export
 from automata.construct import dead_states, language_key, reaches_rejecting
 from automata.errors import AutomatonLimitError, TraceError
 from automata.progression import FALSE, TRUE, letter_set, progress_trace, trace_letters
-from automata.syntax import to_text
 
 
 class DFA:
@@ -178,7 +177,7 @@ class DFA:
         """Accepting states, reachable by a non-empty trace, that some letter leaves.
 
         The trace read so far satisfies the task *if it ends here*, but a longer one may
-        not. Under "the task is over at first acceptance" (DESIGN.md) whatever a longer
+        not. Under "the task is over at first acceptance" (docs/semantics.md) whatever a longer
         trace would still have to do from such a state is never asked for. Typical causes:
         a weak ``X`` (true on the last position: ``F(a & X b)`` is accepted as soon as
         ``a`` holds; write ``X[!]`` to require a next position) and ``G`` obligations
@@ -294,125 +293,33 @@ class DFA:
             key = self._keys[state] = language_key(self.delta, self.accepting, self.propositions, state)
         return key
 
-    # ---- export ------------------------------------------------------------------------
-
-    def _edges(self) -> list[tuple[int, int, list[int]]]:
-        edges = []
-        for q in range(self.num_states):
-            row = self.delta[q]
-            for dst in dict.fromkeys(row.tolist()):
-                edges.append((q, int(dst), np.flatnonzero(row == dst).tolist()))
-        return edges
+    # ---- export (automata.dfa_export) -------------------------------------------------------
 
     def to_twa(self) -> spot.twa_graph:
-        """This DFA as a Spot automaton (state-based acceptance marks the final states)."""
-        aut = spot.make_twa_graph(spot.make_bdd_dict())
-        variables = [aut.register_ap(p) for p in self.propositions]
-        aut.set_buchi()
-        aut.prop_state_acc(True)
-        aut.new_states(self.num_states)
-        aut.set_init_state(self.initial)
-        minterms = []
-        for index in range(self.num_letters):
-            cube = buddy.bddtrue
-            for bit, var in enumerate(variables):
-                cube = cube & (buddy.bdd_ithvar(var) if index >> bit & 1 else buddy.bdd_nithvar(var))
-            minterms.append(cube)
-        for q, dst, columns in self._edges():
-            cond = buddy.bddfalse
-            for column in columns:
-                cond = cond | minterms[column]
-            aut.new_edge(q, dst, cond, spot.mark_t([0]) if self.accepting[q] else spot.mark_t([]))
-        return aut
+        """This DFA as a Spot automaton (:func:`automata.dfa_export.to_twa`)."""
+        return dfa_export.to_twa(self)
 
     def to_hoa(self) -> str:
-        """HOA text of the DFA, labelled as an automaton over finite words, ending in a newline.
-
-        HOA v1 describes acceptance of infinite words only, so the text says in its
-        ``name`` and in a comment that this is a DFA over finite words: a finite trace is
-        accepted iff its run ends in a state marked ``{0}``. The ``Acceptance: 1 Inf(0)``
-        line is only the carrier of that mark (there is no ``acc-name: Buchi``), and Spot
-        reads the text back (``spot.automaton``).
+        """HOA text of the DFA over finite words (:func:`automata.dfa_export.to_hoa`).
 
         >>> from automata import compile_dfa
-        >>> lines = compile_dfa("F a").to_hoa().splitlines()
-        >>> lines[1], lines[2]
-        ('name: "DFA over finite words: F a"', 'States: 2')
-        >>> any("Buchi" in line for line in lines), compile_dfa("F a").to_hoa().endswith("\\n")
-        (False, True)
+        >>> compile_dfa("F a").to_hoa().splitlines()[1]
+        'name: "DFA over finite words: F a"'
         """
-        text = self.to_twa().to_str("hoa")
-        name = to_text(self.formula).replace("\\", "\\\\").replace('"', '\\"')
-        out = []
-        for line in text.splitlines():
-            if line.startswith("acc-name:") or line.startswith("name:"):
-                continue
-            if line == "--BODY--":
-                out.append("/* finite-word DFA: a finite trace is accepted iff its run ends in a state marked {0}; "
-                           "the Acceptance line only carries that mark */")
-            out.append(line)
-            if line.startswith("HOA:"):
-                out.append(f'name: "DFA over finite words: {name}"')
-        return "\n".join(out) + "\n"
+        return dfa_export.to_hoa(self)
 
     def to_dot(self) -> str:
-        """GraphViz text of the DFA over finite words (accepting states drawn as double circles).
-
-        >>> from automata import compile_dfa
-        >>> text = compile_dfa("F a").to_dot()
-        >>> text.startswith("digraph"), "DFA over finite words: F a" in text, "doublecircle" in text
-        (True, True, True)
-        """
-        def quote(x: str) -> str:
-            return '"' + x.replace("\\", "\\\\").replace('"', '\\"') + '"'
-
-        aut = self.to_twa()
-        bdict = aut.get_dict()
-        title = quote(f"DFA over finite words: {to_text(self.formula)}")[:-1] + (
-            '\\na finite trace is accepted iff it ends in a double-circled state"')
-        lines = [
-            "digraph DFA {",
-            "  rankdir=LR;",
-            f"  label={title};",
-            '  labelloc="t";',
-            "  node [shape=circle];",
-            '  start [label="", shape=none, width=0];',
-            f"  start -> {self.initial};",
-        ]
-        for q in range(self.num_states):
-            shape = ', shape=doublecircle' if self.accepting[q] else ""
-            style = ', style=dashed' if self.dead[q] else ""
-            lines.append(f'  {q} [label="{q}"{shape}{style}];')
-        for e in aut.edges():
-            lines.append(f"  {int(e.src)} -> {int(e.dst)} [label={quote(spot.bdd_format_formula(bdict, e.cond))}];")
-        lines.append("}")
-        return "\n".join(lines) + "\n"
+        """GraphViz text of the DFA (:func:`automata.dfa_export.to_dot`)."""
+        return dfa_export.to_dot(self)
 
     def to_dict(self, residuals: bool = True) -> dict:
-        """A JSON-ready description of the DFA.
+        """A JSON-ready description of the DFA (:func:`automata.dfa_export.to_dict`).
 
         >>> from automata import compile_dfa
         >>> compile_dfa("F a").to_dict()["num_states"]
         2
         """
-        aut = self.to_twa()
-        bdict = aut.get_dict()
-        transitions = [
-            {"from": int(e.src), "to": int(e.dst), "label": spot.bdd_format_formula(bdict, e.cond)}
-            for e in aut.edges()
-        ]
-        out = {
-            "formula": to_text(self.formula),
-            "propositions": list(self.propositions),
-            "initial": self.initial,
-            "num_states": self.num_states,
-            "accepting": [int(q) for q in np.flatnonzero(self.accepting)],
-            "dead": [int(q) for q in np.flatnonzero(self.dead)],
-            "transitions": transitions,
-        }
-        if residuals:
-            out["residuals"] = [to_text(self.residual(q)) for q in range(self.num_states)]
-        return out
+        return dfa_export.to_dict(self, residuals)
 
     def __repr__(self) -> str:
         return f"DFA({str(self.formula)!r}, num_states={self.num_states}, propositions={self.propositions!r})"

@@ -1,4 +1,4 @@
-"""The reward-machine view of a task DFA (DESIGN.md semantics).
+"""The reward-machine view of a task DFA (the semantics of docs/semantics.md).
 
 Reward 1 on the step that first enters an accepting state, 0 otherwise; accepting and
 dead states are terminal (the task is over). Terminal states are absorbing in this view:

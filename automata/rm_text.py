@@ -45,8 +45,6 @@ the trace, as for :class:`automata.RewardMachine`.
 from __future__ import annotations
 
 import hashlib
-import math
-import re
 from collections.abc import Iterable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,6 +54,7 @@ import numpy as np
 from automata.errors import RewardMachineError
 from automata.progression import letter_set, trace_letters
 from automata.reward_machine import total_reward
+from automata.rm_syntax import Cursor, Literal, content_lines, dnf_text, holds, parse_dnf, tokens
 
 EXAMPLE = """0 # initial state
 [2] # terminal state
@@ -64,147 +63,6 @@ EXAMPLE = """0 # initial state
 (1,1,'!g&!n',ConstantRewardFunction(0))
 (1,2,'g&!n',ConstantRewardFunction(1))
 """
-
-_TOKEN = re.compile(
-    r"""(?P<space>[ \t\r]+)
-      | (?P<number>[+-]?(?:\d+\.\d*|\.\d+|\d+)(?:[eE][+-]?\d+)?)
-      | (?P<string>'[^'\n]*'|"[^"\n]*")
-      | (?P<name>[A-Za-z_][A-Za-z0-9_]*)
-      | (?P<punct>[()\[\],])""",
-    re.VERBOSE,
-)
-_PROP = re.compile(r"[A-Za-z_][A-Za-z0-9_]*\Z")
-
-#: A literal of a DNF: (proposition or None for a constant, value when true, negated).
-Literal = tuple[str | None, bool, bool]
-
-
-@dataclass(frozen=True)
-class _Token:
-    kind: str
-    text: str
-    col: int  # 1-based
-
-
-def _strip_comment(line: str) -> str:
-    quote: str | None = None
-    for i, ch in enumerate(line):
-        if quote:
-            if ch == quote:
-                quote = None
-        elif ch in "'\"":
-            quote = ch
-        elif ch == "#":
-            return line[:i]
-    return line
-
-
-def _tokens(line: str, where: str) -> list[_Token]:
-    out: list[_Token] = []
-    pos = 0
-    while pos < len(line):
-        m = _TOKEN.match(line, pos)
-        if m is None:
-            raise RewardMachineError(f"expected a number, a quoted condition, a name or ( ) [ ] ,, got {line[pos]!r} at {where}:{pos + 1}")
-        if m.lastgroup != "space":
-            out.append(_Token(m.lastgroup or "", m.group(), pos + 1))
-        pos = m.end()
-    return out
-
-
-class _Cursor:
-    """Tokens of one line, consumed left to right, with file:line:col errors."""
-
-    def __init__(self, tokens: list[_Token], where: str, end_col: int) -> None:
-        self.tokens, self.where, self.end_col, self.i = tokens, where, end_col, 0
-
-    def _at(self) -> str:
-        col = self.tokens[self.i].col if self.i < len(self.tokens) else self.end_col
-        return f"{self.where}:{col}"
-
-    def _got(self) -> str:
-        return repr(self.tokens[self.i].text) if self.i < len(self.tokens) else "the end of the line"
-
-    def peek(self) -> _Token | None:
-        return self.tokens[self.i] if self.i < len(self.tokens) else None
-
-    def expect(self, kind: str, what: str, text: str | None = None) -> _Token:
-        tok = self.peek()
-        if tok is None or tok.kind != kind or (text is not None and tok.text != text):
-            raise RewardMachineError(f"expected {what}, got {self._got()} at {self._at()}")
-        self.i += 1
-        return tok
-
-    def state(self) -> int:
-        tok = self.peek()
-        if tok is None or tok.kind != "number" or not re.fullmatch(r"[+-]?\d+", tok.text):
-            raise RewardMachineError(f"expected a state (an integer), got {self._got()} at {self._at()}")
-        self.i += 1
-        return int(tok.text)
-
-    def number(self) -> float:
-        tok = self.expect("number", "a number")
-        value = float(tok.text)
-        if not math.isfinite(value):
-            raise RewardMachineError(f"expected a finite number, got {tok.text!r} at {self.where}:{tok.col}")
-        return value
-
-    def done(self) -> None:
-        if self.peek() is not None:
-            raise RewardMachineError(f"expected the end of the line, got {self._got()} at {self._at()}")
-
-
-def _parse_dnf(text: str, where: str, col: int) -> tuple[tuple[Literal, ...], ...]:
-    """``a&!b|c`` as a tuple of conjunctions of literals; ``col`` is the column of ``text[0]``."""
-    clauses: list[tuple[Literal, ...]] = []
-    offset = 0
-    for clause in text.split("|"):
-        literals: list[Literal] = []
-        start = offset
-        for raw in clause.split("&"):
-            name = raw.strip()
-            at = f"{where}:{col + start + (len(raw) - len(raw.lstrip()))}"
-            negated = False
-            while name.startswith("!"):
-                negated = not negated
-                name = name[1:].strip()
-            if name in ("True", "False"):
-                literals.append((None, name == "True", negated))
-            elif _PROP.match(name):
-                literals.append((name, True, negated))
-            else:
-                raise RewardMachineError(
-                    f"expected a literal (a proposition, !proposition, True or False), got {raw.strip()!r} at {at}"
-                )
-            start += len(raw) + 1
-        clauses.append(tuple(literals))
-        offset += len(clause) + 1
-    return tuple(clauses)
-
-
-def _holds(dnf: tuple[tuple[Literal, ...], ...], letter: frozenset[str]) -> bool:
-    for clause in dnf:
-        if all((value if name is None else name in letter) != negated for name, value, negated in clause):
-            return True
-    return False
-
-
-def _dnf_text(dnf: tuple[tuple[Literal, ...], ...]) -> str:
-    def lit(name: str | None, value: bool, negated: bool) -> str:
-        base = name if name is not None else ("True" if value else "False")
-        return ("!" if negated else "") + base
-    return "|".join("&".join(lit(*x) for x in clause) for clause in dnf)
-
-
-def _content_lines(text: str, source: str) -> list[tuple[int, str, str]]:
-    """(line number, text without comment, ``source:line``) of each non-blank line."""
-    out = []
-    for number, raw in enumerate(text.removeprefix("\ufeff").replace("\r\n", "\n").split("\n"), start=1):
-        line = _strip_comment(raw).rstrip()
-        if line.strip():
-            out.append((number, line, f"{source}:{number}"))
-    return out
-
 
 @dataclass(frozen=True)
 class ImportedRewardMachine:
@@ -279,7 +137,7 @@ class ImportedRewardMachine:
             return q, 0.0, True
         props = letter_set(letter)
         for target, dnf, reward in self.transitions[q]:
-            if _holds(dnf, props):
+            if holds(dnf, props):
                 return target, reward, target == self.sink
         if self.fall_off == "reward_machines":  # its code: the reward of the transition into -1
             for target, _dnf, reward in self.transitions[q]:
@@ -341,12 +199,12 @@ class ImportedRewardMachine:
         for q, row in enumerate(self.transitions):
             for target, dnf, reward in row:
                 r = int(reward) if float(reward).is_integer() else repr(float(reward))
-                lines.append(f"({label[q]},{label[target]},'{_dnf_text(dnf)}',ConstantRewardFunction({r}))")
+                lines.append(f"({label[q]},{label[target]},'{dnf_text(dnf)}',ConstantRewardFunction({r}))")
         return "\n".join(lines) + "\n"
 
 
 def _digest(names: tuple[int | str, ...], initial: int, transitions: tuple) -> str:
-    body = repr((names, initial, [[(t, _dnf_text(d), float(r)) for t, d, r in row] for row in transitions]))
+    body = repr((names, initial, [[(t, dnf_text(d), float(r)) for t, d, r in row] for row in transitions]))
     return hashlib.sha256(body.encode()).hexdigest()[:16]
 
 
@@ -373,15 +231,15 @@ def parse_reward_machine(text: str, source: str = "<reward machine>", *, fall_of
         raise RewardMachineError(f"expected the text of a reward machine, got {type(text).__name__}")
     if fall_off not in FALL_OFF:
         raise RewardMachineError(f"expected fall_off 'zero' or 'reward_machines', got {fall_off!r}")
-    lines = _content_lines(text, source)
+    lines = content_lines(text, source)
     if len(lines) < 2:
         missing = "the initial state" if not lines else "the list of terminal states"
         raise RewardMachineError(f"expected {missing}, got the end of the file at {source}:{(lines[-1][0] + 1) if lines else 1}:1")
     (_, l0, w0), (_, l1, w1) = lines[0], lines[1]
-    cur = _Cursor(_tokens(l0, w0), w0, len(l0) + 1)
+    cur = Cursor(tokens(l0, w0), w0, len(l0) + 1)
     initial = cur.state()
     cur.done()
-    cur = _Cursor(_tokens(l1, w1), w1, len(l1) + 1)
+    cur = Cursor(tokens(l1, w1), w1, len(l1) + 1)
     cur.expect("punct", "'[' (the list of terminal states)", "[")
     terminal: set[int] = set()
     while True:
@@ -406,14 +264,14 @@ def parse_reward_machine(text: str, source: str = "<reward machine>", *, fall_of
             states.append(u)  # type: ignore[arg-type]
 
     for _number, line, where in lines[2:]:
-        cur = _Cursor(_tokens(line, where), where, len(line) + 1)
+        cur = Cursor(tokens(line, where), where, len(line) + 1)
         cur.expect("punct", "'(' (a transition (u1, u2, 'dnf', reward))", "(")
         u1 = cur.state()
         cur.expect("punct", "','", ",")
         u2 = cur.state()
         cur.expect("punct", "','", ",")
         tok = cur.expect("string", "a quoted condition such as 'a&!b'")
-        dnf = _parse_dnf(tok.text[1:-1], where, tok.col + 1)
+        dnf = parse_dnf(tok.text[1:-1], where, tok.col + 1)
         cur.expect("punct", "','", ",")
         tok = cur.peek()
         if tok is not None and tok.kind == "number":

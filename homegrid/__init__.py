@@ -14,7 +14,8 @@ function and its dynamics as arrays. Importing it registers ``HomeGrid-v0``
 
 import gymnasium as _gym
 
-from homegrid.catalogue import Catalogue, ObjectSpec, format_catalogue, parse_catalogue
+from homegrid.catalogue import Catalogue, ObjectSpec, format_catalogue
+from homegrid.objects_file import parse_catalogue
 from homegrid.env import DEFAULT_MAX_EPISODE_STEPS, HomeGridEnv, load_map, make
 from homegrid.errors import CatalogueError, HomeGridError, MapError
 from homegrid.craft import MAX_EPISODE_STEPS as CRAFT_MAX_EPISODE_STEPS
@@ -23,16 +24,8 @@ from homegrid.grid import Grid, format_grid, parse_grid
 from homegrid.office import MAX_EPISODE_STEPS as OFFICE_MAX_EPISODE_STEPS
 from homegrid.office import OfficeWorldEnv
 from homegrid.render import draw_heatmap, plot_heatmap
-from homegrid.world import (
-    ACTION_NAMES,
-    House,
-    World,
-    bfs_distances,
-    default_map_path,
-    default_objects_path,
-    load_house,
-    load_map_text,
-)
+from homegrid.house import House, default_map_path, default_objects_path, load_house, load_map_text
+from homegrid.world import ACTION_NAMES, World, bfs_distances
 
 #: Environment ids registered with gymnasium on import, with their fixed keyword arguments.
 ENV_IDS = {"HomeGrid-v0": {}, "HomeGridXY-v0": {"observation": "xy"}}

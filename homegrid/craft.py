@@ -29,7 +29,7 @@ from typing import Any
 
 from homegrid.env import HomeGridEnv
 from homegrid.errors import MapError
-from homegrid.world import House, load_map_text, read_text_file
+from homegrid.house import House, load_map_text, read_text_file
 
 #: Episode length of reward_machines' ``Craft-M*-v0``.
 MAX_EPISODE_STEPS = 1000
@@ -87,7 +87,7 @@ def craft_map_text(text: str, source: str = "<craft map>") -> tuple[str, str]:
 
 
 def craft_house(text: str, source: str = "<craft map>") -> House:
-    """The :class:`~homegrid.world.House` of a reward_machines Craft map text.
+    """The :class:`~homegrid.house.House` of a reward_machines Craft map text.
 
     >>> craft_house("XXX\\nXAX\\nXXX\\n").catalogue
     Traceback (most recent call last):
@@ -99,7 +99,7 @@ def craft_house(text: str, source: str = "<craft map>") -> House:
 
 
 def load_craft_house(path: str | Path) -> House:
-    """Read a reward_machines Craft map file (UTF-8) into a :class:`~homegrid.world.House`.
+    """Read a reward_machines Craft map file (UTF-8) into a :class:`~homegrid.house.House`.
 
     >>> load_craft_house("/nonexistent/map_0.txt")
     Traceback (most recent call last):

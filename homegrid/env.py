@@ -35,7 +35,8 @@ from gymnasium import spaces
 from homegrid import render as _render
 from homegrid.catalogue import Catalogue
 from homegrid.errors import HomeGridError
-from homegrid.world import House, World, load_house, load_map_text
+from homegrid.house import House, load_house, load_map_text
+from homegrid.world import World
 
 DEFAULT_MAX_EPISODE_STEPS = 500
 OBSERVATIONS = ("index", "xy")
@@ -52,7 +53,7 @@ class HomeGridEnv(gym.Env):
     """A house grid world: visit object cells; no reward of its own.
 
     Build it from files (``map_path``, ``objects_path``; ``None`` = the default
-    house), or from a parsed :class:`~homegrid.world.House` (``house=``).
+    house), or from a parsed :class:`~homegrid.house.House` (``house=``).
 
     >>> env = HomeGridEnv(observation="xy", max_episode_steps=2)
     >>> env.reset(seed=1)[0].tolist()

@@ -32,7 +32,7 @@ class MapError(HomeGridError, ValueError):
 class CatalogueError(HomeGridError, ValueError):
     """An object catalogue is malformed or inconsistent with its map.
 
-    >>> from homegrid.catalogue import parse_catalogue
+    >>> from homegrid.objects_file import parse_catalogue
     >>> parse_catalogue('[[object]]\\nname = "cup"\\nletter = "C"\\n')
     Traceback (most recent call last):
     ...

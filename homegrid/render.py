@@ -1,6 +1,6 @@
 """Pictures of a house: ANSI text, RGB arrays, and matplotlib figures (heatmaps).
 
->>> from homegrid.world import load_house
+>>> from homegrid.house import load_house
 >>> w = load_house().world
 >>> ansi(w, w.start).splitlines()[13][12:17]
 '#.@.#'
@@ -47,7 +47,7 @@ def ansi(world: World, agent: int | None = None) -> str:
     between cells is drawn at double resolution: cells at odd rows and columns, ``|``
     and ``-`` for walls between cells, ``+`` at the corners of the border.
 
-    >>> from homegrid.world import load_map_text
+    >>> from homegrid.house import load_map_text
     >>> w = load_map_text("#@.A#\\n", '[[object]]\\nname="a"\\nletter="A"\\nzone="z"\\ndescription="d"\\n').world
     >>> ansi(w, 3)
     '#..@#\\n'
@@ -89,7 +89,7 @@ def ansi(world: World, agent: int | None = None) -> str:
 def cell_colours(world: World) -> np.ndarray:
     """``(H, W, 3)`` uint8 colours of the cells: walls, doors, floor tinted by zone.
 
-    >>> from homegrid.world import load_house
+    >>> from homegrid.house import load_house
     >>> cell_colours(load_house().world)[0, 0].tolist()
     [64, 64, 72]
     """
@@ -107,7 +107,7 @@ def cell_colours(world: World) -> np.ndarray:
 def rgb(world: World, agent: int | None = None, *, cell_pixels: int = 16) -> np.ndarray:
     """An RGB image ``(H*p, W*p, 3)`` of the house: objects as dark squares, the agent red.
 
-    >>> from homegrid.world import load_house
+    >>> from homegrid.house import load_house
     >>> w = load_house().world
     >>> img = rgb(w, w.start, cell_pixels=4)
     >>> img[13 * 4 + 2, 14 * 4 + 2].tolist()
@@ -143,7 +143,7 @@ def draw(ax: Any, world: World, counts: np.ndarray | None = None, *, agent: int 
     Returns the image artist of the counts (for a colour bar), or ``None``.
 
     >>> from matplotlib.figure import Figure
-    >>> from homegrid.world import load_house
+    >>> from homegrid.house import load_house
     >>> draw(Figure().add_subplot(), load_house().world) is None
     True
     """

@@ -8,6 +8,13 @@
   NumPy forms allowed are ``np.random.default_rng`` and ``np.random.Generator`` (plus the
   ``PCG64`` bit generator, to restore a saved generator state).
 - Each package ships ``py.typed``.
+- No import cycle anywhere in the three packages, function-level imports included, and
+  inside ``ltlaux`` no arrow from a lower layer to a higher one (:data:`LTLAUX_LAYERS`):
+  the foundations, then ``envs``, then ``generation`` and ``learning`` side by side
+  (neither imports the other), then ``experiments``, ``commands``, and the package's
+  front (``cli``, ``__init__``). Inside ``learning`` the two learners (``tabular``,
+  ``deep``) stand on the pipeline's base modules and import neither each other nor the
+  pipeline's loop (:data:`LEARNING_BASE`).
 
 The checkers are themselves tested on small snippets below, so a check that cannot fail
 would show up as a failing self-test.
@@ -200,3 +207,164 @@ def test_package_ships_py_typed(package: str) -> None:
 
     data = tomllib.loads((ROOT / "pyproject.toml").read_text(encoding="utf-8"))
     assert "py.typed" in data["tool"]["setuptools"]["package-data"][package]
+
+
+# ---- import cycles and layers inside ltlaux ------------------------------------------------------
+
+#: Layers of ``ltlaux``, lowest first: a module may import its own layer or a lower one.
+LTLAUX_LAYERS: tuple[tuple[str, ...], ...] = (
+    ("ltlaux.errors", "ltlaux._atomic", "ltlaux.jsonio", "ltlaux._check", "ltlaux.plotting", "ltlaux._moved"),
+    ("ltlaux.envs",),
+    ("ltlaux.generation", "ltlaux.learning"),
+    ("ltlaux.experiments",),
+    ("ltlaux.commands",),
+    ("ltlaux.cli", "ltlaux"),
+)
+#: Siblings of one layer that must not import each other.
+SIBLINGS = (("ltlaux.generation", "ltlaux.learning"), ("ltlaux.learning.tabular", "ltlaux.learning.deep"))
+#: What the two learners may import of the pipeline: its base, not its loop.
+LEARNING_BASE = frozenset({"ltlaux.learning.config", "ltlaux.learning.tasks", "ltlaux.learning.states",
+                           "ltlaux.learning.counters", "ltlaux.learning.evaluation", "ltlaux.learning.optimum",
+                           "ltlaux.learning.learner", "ltlaux.learning.checkpoint", "ltlaux.learning.sources",
+                           "ltlaux.learning.behaviour", "ltlaux.learning.transitions", "ltlaux.learning.growth"})
+
+
+def module_name(path: Path) -> str:
+    rel = path.relative_to(ROOT).with_suffix("")
+    parts = list(rel.parts)
+    if parts[-1] == "__init__":
+        parts = parts[:-1]
+    return ".".join(parts)
+
+
+def import_graph(files: list[Path]) -> dict[str, set[str]]:
+    """Module -> the project modules it imports anywhere in its body (function-level too).
+
+    ``from package import name`` points at ``package.name`` when that is a module of the
+    tree, else at ``package``; relative imports are resolved against the module."""
+    names = {module_name(p) for p in files}
+    graph: dict[str, set[str]] = {}
+    for path in files:
+        me = module_name(path)
+        package = me if path.name == "__init__.py" else me.rpartition(".")[0]
+        out: set[str] = set()
+        for node in ast.walk(ast.parse(path.read_text(encoding="utf-8"))):
+            targets: list[str] = []
+            if isinstance(node, ast.Import):
+                targets = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                base = node.module or ""
+                if node.level:
+                    anchor = package.split(".")
+                    anchor = anchor[: len(anchor) - (node.level - 1)] if node.level > 1 else anchor
+                    base = ".".join(anchor + ([base] if base else []))
+                targets = [f"{base}.{a.name}" if f"{base}.{a.name}" in names else base for a in node.names]
+            for t in targets:
+                while t and t not in names:          # a name inside a module: the module
+                    t = t.rpartition(".")[0]
+                if t and t != me:
+                    out.add(t)
+        graph[me] = out
+    return graph
+
+
+def cycles(graph: dict[str, set[str]]) -> list[list[str]]:
+    """The strongly connected components with more than one module (Tarjan)."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on: set[str] = set()
+    found: list[list[str]] = []
+    counter = [0]
+
+    def visit(v: str) -> None:
+        index[v] = low[v] = counter[0]
+        counter[0] += 1
+        stack.append(v)
+        on.add(v)
+        for w in sorted(graph.get(v, ())):
+            if w not in index:
+                visit(w)
+                low[v] = min(low[v], low[w])
+            elif w in on:
+                low[v] = min(low[v], index[w])
+        if low[v] == index[v]:
+            comp = []
+            while True:
+                w = stack.pop()
+                on.discard(w)
+                comp.append(w)
+                if w == v:
+                    break
+            if len(comp) > 1:
+                found.append(sorted(comp))
+
+    for v in sorted(graph):
+        if v not in index:
+            visit(v)
+    return found
+
+
+def layer_of(module: str) -> int:
+    best, rank = -1, -1
+    for r, prefixes in enumerate(LTLAUX_LAYERS):
+        for prefix in prefixes:
+            if (module == prefix or module.startswith(prefix + ".")) and len(prefix) > best:
+                best, rank = len(prefix), r
+    return rank
+
+
+def upward_imports(graph: dict[str, set[str]]) -> list[str]:
+    bad = []
+    for a, targets in graph.items():
+        if not a.startswith("ltlaux"):
+            continue
+        for b in targets:
+            if not b.startswith("ltlaux") or b == "ltlaux._moved":
+                continue
+            if layer_of(b) > layer_of(a):
+                bad.append(f"{a} -> {b}")
+            for x, y in SIBLINGS:
+                if (a.startswith(x) and b.startswith(y)) or (a.startswith(y) and b.startswith(x)):
+                    bad.append(f"{a} -> {b} (siblings)")
+            learner = a.startswith(("ltlaux.learning.tabular", "ltlaux.learning.deep"))
+            if learner and b.startswith("ltlaux.learning") and not b.startswith(("ltlaux.learning.tabular",
+                                                                                 "ltlaux.learning.deep")):
+                if b not in LEARNING_BASE:
+                    bad.append(f"{a} -> {b} (a learner imports the pipeline's loop)")
+    return sorted(set(bad))
+
+
+def test_the_cycle_and_layer_checkers_catch_what_they_should(tmp_path) -> None:
+    assert cycles({"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}}) == [["a", "b", "c"]]
+    assert cycles({"a": {"b"}, "b": set()}) == []
+    assert upward_imports({"ltlaux.envs.x": {"ltlaux.learning.y"}}) == ["ltlaux.envs.x -> ltlaux.learning.y"]
+    assert upward_imports({"ltlaux.generation.x": {"ltlaux.learning"}}) == \
+        ["ltlaux.generation.x -> ltlaux.learning (siblings)"]
+    assert upward_imports({"ltlaux.learning.deep.x": {"ltlaux.learning.trainer", "ltlaux.learning.states"}}) == \
+        ["ltlaux.learning.deep.x -> ltlaux.learning.trainer (a learner imports the pipeline's loop)"]
+    assert upward_imports({"ltlaux.commands.x": {"ltlaux.envs.y"}}) == []
+    # a function-level import counts
+    pkg = ROOT / "ltlaux"
+    graph = import_graph([pkg / "plotting.py"])
+    assert graph == {"ltlaux.plotting": set()}
+
+
+def test_no_import_cycle_in_any_package() -> None:
+    graph = import_graph(python_files(*PACKAGES))
+    assert cycles(graph) == []
+
+
+def test_no_arrow_from_a_lower_layer_to_a_higher_one() -> None:
+    graph = import_graph(python_files("ltlaux"))
+    assert upward_imports(graph) == []
+
+
+def test_no_file_cites_a_brief_outside_the_repository() -> None:
+    # the semantics the code relies on are written in docs/semantics.md and cited from there
+    files = [p for d in (*PACKAGES, "tests", "benchmarks", "docs", "notebooks") for p in (ROOT / d).rglob("*")
+             if p.suffix in (".py", ".md", ".ipynb") and "__pycache__" not in p.parts and p != Path(__file__)]
+    files.append(ROOT / "README.md")
+    bad = [str(p.relative_to(ROOT)) for p in files if "DESIGN" + ".md" in p.read_text(encoding="utf-8")]
+    assert bad == []
+    assert (ROOT / "docs" / "semantics.md").is_file()

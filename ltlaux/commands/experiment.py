@@ -11,10 +11,12 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from ltlaux.commands._io import check_map_objects, check_output_dir, int_at_least, print_json, quiet_libraries
+from ltlaux._moved import getattr_for
+from ltlaux.commands._experiment_args import add_env_arguments, check_arguments, parse_values
+from ltlaux.commands._io import int_at_least, print_json, quiet_libraries
+from ltlaux.commands.sensitivity import add_sensitivity_parser
 
-__all__ = ["add_env_arguments", "add_paper_arguments", "check_arguments", "config_from_args", "grid_from_args", "parse_values", "register",
-           "run_and_report"]
+__all__ = ["add_paper_arguments", "config_from_args", "register", "run_and_report"]
 
 
 def add_paper_arguments(p: argparse.ArgumentParser, *, out_default: str, fast: bool = True) -> None:
@@ -59,25 +61,6 @@ def add_paper_arguments(p: argparse.ArgumentParser, *, out_default: str, fast: b
     p.add_argument("--serial", action="store_true", help="run in this process (no workers)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
     p.add_argument("--json", action="store_true", help="print the results as JSON")
-
-
-def add_env_arguments(p: argparse.ArgumentParser) -> None:
-    """``--env ENV_ID``, ``--env-arg KEY=VALUE`` and ``--labeller MODULE:FUNCTION`` (``experiment paper``).
-
-    >>> p = argparse.ArgumentParser()
-    >>> add_env_arguments(p)
-    >>> a = p.parse_args(["--env", "FrozenLake-v1", "--env-arg", "is_slippery=false"])
-    >>> a.env_id, a.env_arg, a.labeller
-    ('FrozenLake-v1', ['is_slippery=false'], None)
-    """
-    p.add_argument("--env", dest="env_id", default=None, metavar="ENV_ID",
-                   help="any registered Gymnasium environment instead of a house (gymnasium.make(ENV_ID); with "
-                        "--task; default context experience; docs/learning.md)")
-    p.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
-                   help="a keyword for gymnasium.make with --env, e.g. is_slippery=false (parsed; repeatable)")
-    p.add_argument("--labeller", default=None, metavar="MODULE:FUNCTION",
-                   help="labelling function (obs, info) -> frozenset of propositions (default info['propositions']; "
-                        "imported in every worker)")
 
 
 def config_from_args(args: argparse.Namespace) -> Any:
@@ -177,176 +160,8 @@ def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
     return 0
 
 
-def check_arguments(args: argparse.Namespace) -> None:
-    """What can be checked before any seed runs: ``--out``, ``--jobs``, ``--dask``, ``--map`` with ``--task``.
-
-    Used by ``experiment paper``, ``demo`` and ``experiment sensitivity``.
-
-    >>> p = argparse.ArgumentParser()
-    >>> add_paper_arguments(p, out_default="o")
-    >>> check_arguments(p.parse_args(["--jobs", "0"]))
-    Traceback (most recent call last):
-    ...
-    ltlaux.errors.ConfigError: expected --jobs an integer >= 1, got 0
-    """
-    from ltlaux._check import check_int
-    from ltlaux.errors import ConfigError
-
-    check_int("--jobs", args.jobs, 1)
-    map_path = getattr(args, "map", None)
-    check_map_objects(map_path, getattr(args, "objects", None))
-    if map_path is not None and getattr(args, "task", None) is None:
-        raise ConfigError("expected --task FORMULA with --map (the default task names the built-in house's "
-                          f"objects), got none for --map {map_path!r}")
-    env_id = getattr(args, "env_id", None)
-    if env_id is not None:
-        if map_path is not None or getattr(args, "objects", None) is not None or str(getattr(args, "scale", 1)).strip() != "1":
-            raise ConfigError(f"expected either --env or a house (--map/--objects/--scale), got both (--env {env_id})")
-        if getattr(args, "task", None) is None:
-            raise ConfigError("expected --task FORMULA with --env (the default task names the built-in house's "
-                              f"objects), got none for --env {env_id}")
-    elif getattr(args, "env_arg", None):
-        raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
-    if getattr(args, "labeller", None) is not None:
-        from ltlaux.envs.loading import load_labeller
-
-        load_labeller(args.labeller)                     # fails here, not in every worker
-    if args.dask:
-        _check_scheduler(args.dask)
-    check_output_dir(args.out, "--out")
-
-
-def _check_scheduler(address: str, timeout: float = 3.0) -> None:
-    """A Dask scheduler address that accepts a TCP connection within ``timeout`` seconds.
-
-    >>> _check_scheduler("tcp://127.0.0.1:1")   # doctest: +ELLIPSIS
-    Traceback (most recent call last):
-    ...
-    ltlaux.errors.ConfigError: expected a reachable Dask scheduler at --dask tcp://127.0.0.1:1, got ...
-    """
-    import socket
-    from urllib.parse import urlsplit
-
-    from ltlaux.errors import ConfigError
-
-    parts = urlsplit(address if "://" in address else f"tcp://{address}")
-    try:
-        host, port = parts.hostname, parts.port
-    except ValueError:
-        host, port = None, None
-    if parts.scheme not in ("tcp", "tls") or not host or port is None:
-        raise ConfigError(f"expected --dask a scheduler address such as tcp://127.0.0.1:8786, got {address!r}")
-    try:
-        socket.create_connection((host, port), timeout=timeout).close()
-    except OSError as exc:
-        reason = exc.strerror or type(exc).__name__
-        raise ConfigError(f"expected a reachable Dask scheduler at --dask {address}, got {reason}") from None
-
-
 def _run(args: argparse.Namespace) -> int:
     return run_and_report(args)
-
-
-def parse_values(text: str, kind: type, option: str) -> tuple[Any, ...]:
-    """A comma-separated list of values for a sweep axis; integers may end in ``k`` or ``M``.
-
-    >>> parse_values("50k, 100k,2M", int, "--steps")
-    (50000, 100000, 2000000)
-    >>> parse_values("0,0.05,1", float, "--q-init")
-    (0.0, 0.05, 1.0)
-    >>> parse_values("1,x", int, "--scale")
-    Traceback (most recent call last):
-    ...
-    ltlaux.errors.ConfigError: expected comma-separated integers, got 'x' at --scale
-    """
-    from ltlaux.errors import ConfigError
-
-    out: list[Any] = []
-    for item in (t.strip() for t in text.split(",")):
-        if not item:
-            continue
-        try:
-            if kind is int:
-                factor = {"k": 1_000, "M": 1_000_000}.get(item[-1], 1)
-                number = float(item[:-1] if factor > 1 else item) * factor
-                if not number.is_integer():
-                    raise ValueError(item)
-                out.append(int(number))
-            elif kind is float:
-                out.append(float(item))
-            else:
-                out.append(item)
-        except ValueError:
-            what = {int: "integers", float: "numbers"}.get(kind, "names")
-            raise ConfigError(f"expected comma-separated {what}, got {item!r} at {option}") from None
-    if not out:
-        raise ConfigError(f"expected at least one value, got {text!r} at {option}")
-    return tuple(out)
-
-
-def grid_from_args(args: argparse.Namespace) -> Any:
-    """The :class:`~ltlaux.experiments.sensitivity.SensitivityGrid` of ``experiment sensitivity``.
-
-    >>> p = argparse.ArgumentParser(); register(p.add_subparsers())
-    >>> g = grid_from_args(p.parse_args(["experiment", "sensitivity", "--steps", "50k,2M", "--q-init", "0,1"]))
-    >>> g.steps, g.q_init, g.seeds, len(g.settings())
-    ((50000, 2000000), (0.0, 1.0), 5, 4)
-    """
-    from ltlaux.experiments.config import PaperConfig
-    from ltlaux.experiments.sensitivity import SensitivityGrid
-
-    conditions = tuple(c.strip() for c in args.conditions.split(",") if c.strip())
-    env_id = getattr(args, "env_id", None)
-    changes: dict[str, Any] = {"alpha": args.alpha, "gamma": args.gamma}
-    if getattr(args, "task", None) is not None:
-        changes["task"] = args.task
-    if env_id is not None:
-        changes.update(env_id=env_id, env_args=list(args.env_arg))
-    if getattr(args, "labeller", None) is not None:
-        changes["labeller"] = args.labeller
-    if args.context is None:
-        args.context = "experience" if env_id is not None else "descriptions"
-    base = PaperConfig(n_aux=args.n_aux, conditions=conditions).with_changes(**changes)
-    return SensitivityGrid(
-        scale=parse_values(args.scale, int, "--scale"), steps=parse_values(args.steps, int, "--steps"),
-        horizon=parse_values(args.horizon, int, "--horizon"), epsilon=parse_values(args.epsilon, float, "--epsilon"),
-        q_init=parse_values(args.q_init, float, "--q-init"), context=parse_values(args.context, str, "--context"),
-        seeds=args.seeds, base_seed=args.base_seed, eval_points=args.eval_points, base=base)
-
-
-def _run_sensitivity(args: argparse.Namespace) -> int:
-    from ltlaux.experiments.report import finite_json
-    from ltlaux.experiments.sensitivity import AXES, format_phase_table, run_sensitivity, write_sensitivity
-    from ltlaux.errors import ConfigError
-
-    check_arguments(args)
-    if args.no_progress or args.json:
-        quiet_libraries()
-    grid = grid_from_args(args)
-    x, _, y = args.axes.partition(",")
-    x, y = x.strip(), y.strip()
-    if x not in AXES or y not in AXES or x == y:
-        raise ConfigError(f"expected two different axes among {AXES} as X,Y, got {args.axes!r} at --axes")
-    backend = "dask" if args.dask else ("serial" if args.serial else "joblib")
-    results = run_sensitivity(grid, backend=backend, n_jobs=args.jobs, address=args.dask,
-                              progress=not args.no_progress)
-    files = write_sensitivity(results, args.out, x=x, y=y)
-    if args.json:
-        payload = finite_json(results.to_dict())
-        payload["files"] = files
-        print_json(payload)
-        return 0
-    s = results.seconds
-    print(format_phase_table(results))
-    print()
-    print("H holds, R reversed, ns not significant, NL not learned (both conditions at zero); the number is the "
-          "effect (ours minus the other condition) on AUC; 'X / Y' gives AUC / final where they disagree.")
-    print(f"{len(results.settings)} settings x {grid.seeds} seeds x {len(grid.base.conditions)} conditions = "
-          f"{s['runs']:.0f} runs, backend {backend}: generation {s['generate']:.1f} s, training {s['train']:.1f} s, "
-          f"total {s['total']:.1f} s")
-    for key, path in files.items():
-        print(f"wrote {key:<7} {path}")
-    return 0
 
 
 def register(subparsers: Any) -> None:
@@ -374,30 +189,8 @@ def register(subparsers: Any) -> None:
                        help="what --best-vs-best maximises, as AUC of the behaviour's own condition")
     paper.set_defaults(func=_run)
 
-    sens = sub.add_parser("sensitivity", help="sweep the settings that decide the claims; phase table and heat map")
-    sens.add_argument("--scale", default="1", help="house scales, comma-separated (default 1)")
-    sens.add_argument("--steps", default="400k", help="step budgets, e.g. 50k,100k,400k,2M (default 400k)")
-    sens.add_argument("--horizon", default="1000", help="episode horizons (default 1000)")
-    sens.add_argument("--epsilon", default="0.1", help="ε values (default 0.1)")
-    sens.add_argument("--q-init", default="0", help="initial Q values, e.g. 0,0.05,1 (default 0)")
-    sens.add_argument("--context", default=None,
-                      help="generation contexts, comma-separated: descriptions, names, masked, experience, hybrid "
-                           "(default descriptions; experience with --env)")
-    sens.add_argument("--task", default=None, help="target task (default: the paper's food task; needed with --env)")
-    add_env_arguments(sens)
-    sens.add_argument("--alpha", type=float, default=0.5, help="α of every run (default 0.5)")
-    sens.add_argument("--gamma", type=float, default=0.95, help="γ of every run (default 0.95)")
-    sens.add_argument("--seeds", type=int, default=5, help="seeds per setting (default 5)")
-    sens.add_argument("--base-seed", type=int, default=0, help="first seed (default 0)")
-    sens.add_argument("--n-aux", type=int, default=20, help="auxiliary tasks per condition (default 20)")
-    sens.add_argument("--eval-points", type=int, default=40, help="evaluations per run (default 40)")
-    sens.add_argument("--conditions", default="ours,baseline1,baseline2,single",
-                      help="comma-separated conditions (default all four)")
-    sens.add_argument("--axes", default="steps,q_init", help="X,Y axes of the heat map (default steps,q_init)")
-    sens.add_argument("--out", default="out/sensitivity", help="output folder (default out/sensitivity)")
-    sens.add_argument("--jobs", type=int, default=2, help="worker processes for joblib (default 2)")
-    sens.add_argument("--dask", metavar="ADDRESS", default=None, help="run on this Dask scheduler")
-    sens.add_argument("--serial", action="store_true", help="run in this process (no workers)")
-    sens.add_argument("--no-progress", action="store_true", help="no progress bar")
-    sens.add_argument("--json", action="store_true", help="print the results as JSON")
-    sens.set_defaults(func=_run_sensitivity)
+    add_sensitivity_parser(sub)
+
+
+#: The shared checks and the sensitivity sub-command have modules of their own (``ltlaux/_moved.py``).
+__getattr__ = getattr_for(__name__)

@@ -24,10 +24,10 @@ evaluated) as the labeller ``(obs, info) -> frozenset`` (default ``info["proposi
 from __future__ import annotations
 
 import argparse
-import sys
 from typing import Any
 
 from ltlaux._check import check_int
+from ltlaux.commands._interrupt import advance_interruptibly
 from ltlaux.commands._io import (
     check_map_objects,
     check_output_file,
@@ -259,7 +259,7 @@ def run(args: argparse.Namespace) -> int:
                 f"letters: check that the objects it needs together share a cell)"
             )
         total = cfg.steps
-    result = _advance(args, trainer, total, save_to)
+    result = advance_interruptibly(args, trainer, total, save_to)
     if result is None:
         return 130
     if args.json:
@@ -270,53 +270,6 @@ def run(args: argparse.Namespace) -> int:
         return 0
     print(format_run(result))
     return 0
-
-
-class _Interrupted(Exception):
-    """Raised from the progress callback after Ctrl-C: the run is between two stretches."""
-
-
-def _advance(args: argparse.Namespace, trainer: Any, total: int, save_to: str | None) -> Any:
-    """Run to ``total`` steps; on Ctrl-C save a final checkpoint (if any) and say how many steps it holds.
-
-    Ctrl-C only sets a flag; the run stops at the end of the current stretch (at most
-    ``chunk_steps`` steps, after its evaluation), where the saved state resumes
-    bit-identically. A second Ctrl-C interrupts at once.
-    """
-    import signal
-
-    asked: list[int] = []
-
-    def on_sigint(signum: int, frame: Any) -> None:
-        if asked:
-            raise KeyboardInterrupt
-        asked.append(signum)
-
-    try:
-        previous = signal.signal(signal.SIGINT, on_sigint)
-    except ValueError:          # not the main thread: Ctrl-C keeps its default meaning
-        previous = None
-    try:
-        with _bar(args, total - trainer.step) as bar:
-            def progress(n: int) -> None:
-                bar.update(n)
-                if asked:
-                    raise _Interrupted
-            return trainer.run(total, progress=progress, checkpoint_path=save_to,
-                               checkpoint_every=args.checkpoint_every)
-    except _Interrupted:
-        if save_to is not None:
-            trainer.save(save_to)
-            print(f"ltlaux train: interrupted at step {trainer.step} of {total}; saved a checkpoint holding "
-                  f"{trainer.step} steps to {save_to} (continue with: ltlaux train --resume {save_to})",
-                  file=sys.stderr)
-        else:
-            print(f"ltlaux train: interrupted at step {trainer.step} of {total}; nothing saved (no --checkpoint)",
-                  file=sys.stderr)
-        return None
-    finally:
-        if previous is not None:
-            signal.signal(signal.SIGINT, previous)
 
 
 #: Flags that a resumed run cannot change: the checkpoint fixes them (``--steps`` can grow).
@@ -363,13 +316,6 @@ def _texts(formulas: Any) -> list[str]:
     import automata
 
     return [automata.to_text(automata.parse(f)) for f in formulas]
-
-
-def _bar(args: argparse.Namespace, total: int) -> Any:
-    from tqdm import tqdm
-
-    return tqdm(total=total, unit="step", unit_scale=True, file=sys.stderr, disable=not progress_enabled(args),
-                desc="train", dynamic_ncols=True)
 
 
 def format_run(run: Any) -> str:

@@ -71,7 +71,7 @@ def kitchen_map() -> tuple[str, str]:
     >>> objects.count("[[object]]")
     14
     """
-    from homegrid.world import default_map_path, default_objects_path
+    from homegrid.house import default_map_path, default_objects_path
 
     rows = default_map_path().read_text(encoding="utf-8-sig").split("\n\n")[0].splitlines()
     room = [list(r[:13]) for r in rows[:11]]

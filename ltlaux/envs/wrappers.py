@@ -2,7 +2,7 @@
 
 :class:`TaskWrapper` runs a task's reward machine beside any Gymnasium environment,
 reading the propositions of each state from a labeller (``labeller(obs, info) ->
-frozenset``, by default ``info["propositions"]``). Semantics are DESIGN.md's:
+frozenset``, by default ``info["propositions"]``). Semantics are those of docs/semantics.md:
 
 - the trace starts with the label of the reset state: the automaton reads it in
   ``reset``;

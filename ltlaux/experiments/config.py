@@ -294,7 +294,7 @@ class PaperConfig:
             return homegrid.make(self.map_path, self.objects_path, max_episode_steps=horizon)
 
         from homegrid.scale import scale_map_text
-        from homegrid.world import default_map_path, default_objects_path
+        from homegrid.house import default_map_path, default_objects_path
 
         map_path = Path(self.map_path) if self.map_path else default_map_path()
         objects_path = Path(self.objects_path) if self.objects_path else default_objects_path()

@@ -30,7 +30,8 @@ import numpy as np
 from ltlaux._check import check_int
 from ltlaux.envs.labelling import resolve_labeller
 from ltlaux.errors import ConfigError
-from ltlaux.learning.states import TaskStates, state_key_of
+from ltlaux.learning.states import TaskStates
+from ltlaux.learning.transitions import state_key_of
 from ltlaux.learning.tasks import automaton_of, is_reward_machine, task_formula
 
 __all__ = ["Policy", "PolicyEvaluation", "evaluate", "advance_automaton"]

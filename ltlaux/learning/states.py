@@ -14,18 +14,12 @@ of state ``u`` on letter ``l`` and ``reward[u, l]`` the reward of that transitio
 DFA 1 on entering acceptance and 0 otherwise, for a reward machine its own
 (``docs/semantics.md``). A transition is done when it enters an accepting or dead id.
 
-Two closures are built:
-
-- **reachable** (the default; the tabular learner's): the states reachable from each
-  task's start state, which is the automaton state after the start label (the trace of
-  an episode starts with it), over the letters given;
-- **every state** (``every_state=True``; the deep learner's and Stable-Baselines3's): every
-  non-terminal state of every automaton, so that the space never grows.
-
-Letters the environment shows later are added by :meth:`TaskStates.column` (a column
-more, and, for the reachable closure, the states that only that letter reaches,
-appended); a start label that differs from episode to episode by
-:meth:`TaskStates.start_states`. Existing ids never change.
+Two closures: **reachable** (the tabular learner's), the states reachable from each
+task's start (the automaton state after the start label) over the letters given; and
+**every state** (``every_state=True``; the deep learner's, Stable-Baselines3's), so that
+the space never grows. Letters shown later are added by :meth:`TaskStates.column`, a
+start label that varies by :meth:`TaskStates.start_states` (:mod:`ltlaux.learning.growth`);
+existing ids never change.
 
 >>> from automata import compile_dfa
 >>> tasks = ["F(a & F b)", "F b"]
@@ -48,9 +42,18 @@ from typing import Any
 import numpy as np
 
 from ltlaux.errors import ConfigError
-from ltlaux.learning.tasks import automaton_of, is_reward_machine, task_formula
+from ltlaux.learning.growth import grow, representatives
+from ltlaux.learning.tasks import automaton_of, task_formula
+from ltlaux.learning.transitions import (
+    accepting_state,
+    num_automaton_states,
+    residual_text,
+    state_key_of,
+    terminal_states,
+    transition_tables,
+)
 
-__all__ = ["TaskStates", "build_states", "state_key_of", "transition_tables"]
+__all__ = ["TaskStates", "build_states"]
 
 _ACCEPT, _DEAD = -1, -2
 
@@ -252,19 +255,8 @@ class TaskStates:
         return int(delta[q, 0])
 
     def _reps(self) -> list[tuple[int, int]]:
-        """The (task, automaton state) standing for each id (found again from the keys if needed)."""
-        if self._representative is None:
-            reps: dict[int, tuple[int, int]] = {}
-            for t, automaton in enumerate(self._automata()):
-                for q in range(_num_states(automaton)):
-                    u = self._index.get(state_key_of(automaton, t, q))
-                    if u is not None and u not in reps:
-                        reps[u] = (t, q)
-            missing = [self.keys[u] for u in range(self.num_states) if u not in reps]
-            if missing:
-                raise ConfigError(f"expected the tasks' automata to have the saved states, got none for {missing[0]}")
-            self._representative = [reps[u] for u in range(self.num_states)]
-        return self._representative
+        """The (task, automaton state) standing for each id (:func:`ltlaux.learning.growth.representatives`)."""
+        return representatives(self)
 
     def _ensure(self, t: int, q: int) -> int:
         """The id of automaton state ``q`` of task ``t``, adding it (and what it reaches) if new."""
@@ -287,73 +279,8 @@ class TaskStates:
 
     def _grow(self, new_states: list[tuple[int, int]], new_cols: list[int]) -> None:
         """Add the columns ``new_cols`` to the existing states, and the states ``new_states``
-        with everything they reach, appended with full rows; ids already given never change."""
-        reps = self._reps()
-        automata = self._automata()
-        num_letters = len(self.letters)
-        old_n, old_l = self.delta.shape
-        every = list(range(num_letters))
-        work: list[tuple[int, list[int]]] = [(u, list(new_cols)) for u in range(old_n)] if new_cols else []
-        entries: dict[tuple[int, int], tuple[int, float]] = {}
-
-        def add(t: int, q: int) -> int:
-            key = state_key_of(automata[t], t, q)
-            u = self._index.get(key)
-            if u is None:
-                u = len(self.keys)
-                self.keys = (*self.keys, key)
-                self.residuals = (*self.residuals, _residual_text(automata[t], q, key))
-                self._index[key] = u
-                reps.append((t, q))
-                work.append((u, every))
-            return u
-
-        for t, q in new_states:
-            add(t, q)
-        while work:
-            u, cols = work.pop()
-            t, q = reps[u]
-            delta, reward, done = self._tables_for(t, [self.letters[c] for c in cols])
-            for j, c in enumerate(cols):
-                if bool(done[q, j]):
-                    code = _ACCEPT if reward[q, j] > 0 else _DEAD
-                else:
-                    code = add(t, int(delta[q, j]))
-                entries[(u, c)] = (code, float(reward[q, j]))
-        n = len(self.keys)
-        old = self.delta.astype(np.int64)
-        old[old == old_n + 1] = n + 1                       # the terminal ids follow U
-        old[old == old_n] = n
-        delta = np.zeros((n, num_letters), dtype=np.int64)
-        reward = np.zeros((n, num_letters), dtype=np.float64)
-        delta[:old_n, :old_l] = old
-        reward[:old_n, :old_l] = self.reward
-        for (u, c), (code, r) in entries.items():
-            delta[u, c] = n if code == _ACCEPT else n + 1 if code == _DEAD else code
-            reward[u, c] = r
-        self.delta = np.ascontiguousarray(delta.astype(np.int32))
-        self.reward = np.ascontiguousarray(reward)
-        start = self.task_start.astype(np.int64)
-        start[start == old_n + 1] = n + 1
-        start[start == old_n] = n
-        self.task_start = start.astype(np.int32)
-        self.task_states = tuple(_reachable(self.delta, int(u)) if int(u) < n else () for u in self.task_start)
-        self.version += 1
-
-
-def _reachable(delta: np.ndarray, start: int) -> tuple[int, ...]:
-    n = delta.shape[0]
-    seen, order, frontier = {start}, [start], [start]
-    while frontier:
-        nxt = []
-        for u in frontier:
-            for v in delta[u].tolist():
-                if v < n and v not in seen:
-                    seen.add(v)
-                    order.append(v)
-                    nxt.append(v)
-        frontier = nxt
-    return tuple(order)
+        with everything they reach, appended (:func:`ltlaux.learning.growth.grow`)."""
+        grow(self, new_states, new_cols)
 
 
 def build_states(
@@ -412,7 +339,7 @@ def build_states(
                 if key not in index:
                     index[key] = len(keys)
                     keys.append(key)
-                    residuals.append(_residual_text(automata[t], qd, key))
+                    residuals.append(residual_text(automata[t], qd, key))
                     representative.append((t, qd))
                 mine.append(index[key])
                 for l in range(num_letters):
@@ -425,16 +352,16 @@ def build_states(
     for t, automaton in enumerate(automata):
         if start_letter is None:                  # no letter read yet: the initial state itself
             start_code = int(automaton.initial)
-            if _terminal_states(automaton, tables[t])[start_code]:
-                start_code = _ACCEPT if _accepting_state(automaton, start_code) else _DEAD
+            if terminal_states(automaton, tables[t])[start_code]:
+                start_code = _ACCEPT if accepting_state(automaton, start_code) else _DEAD
         else:
             start_code = classify(t, int(automaton.initial), start_letter)
         mine: list[int] = []
         if start_code >= 0:
             visit(t, [start_code], mine)
         if every_state:
-            terminal = _terminal_states(automaton, tables[t])
-            visit(t, [q for q in range(_num_states(automaton)) if not terminal[q]], [])
+            terminal = terminal_states(automaton, tables[t])
+            visit(t, [q for q in range(num_automaton_states(automaton)) if not terminal[q]], [])
         if start_code == _ACCEPT:
             task_start.append(-1)
         elif start_code == _DEAD:
@@ -462,68 +389,3 @@ def build_states(
         task_start=starts, task_states=tuple(task_states), reward=reward, automata=tuple(automata),
         every_state=every_state, _representative=representative,
     )
-
-
-def transition_tables(automaton: Any, letters: Sequence[frozenset[str]]) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(delta int64, reward float64, done bool)``, each ``(Q, L)``, of a DFA or a reward machine.
-
-    A DFA's reward is 1 on entering an accepting state, and a transition is done when it
-    enters an accepting or a dead state (``docs/semantics.md``); a reward machine's
-    ``tables`` are used as they are.
-
-    >>> from automata import compile_dfa
-    >>> delta, reward, done = transition_tables(compile_dfa("F a"), (frozenset(), frozenset({"a"})))
-    >>> delta.tolist(), reward.tolist(), done.tolist()
-    ([[0, 1], [1, 1]], [[0.0, 1.0], [1.0, 1.0]], [[False, True], [True, True]])
-    """
-    if is_reward_machine(automaton):
-        delta, reward, done = automaton.tables(letters)
-        return (np.asarray(delta, dtype=np.int64), np.asarray(reward, dtype=np.float64), np.asarray(done, dtype=bool))
-    delta = np.asarray(automaton.table(letters), dtype=np.int64)
-    accepting = np.asarray(automaton.accepting, dtype=bool)
-    ends = accepting | np.asarray(automaton.dead, dtype=bool)
-    return delta, accepting[delta].astype(np.float64), ends[delta]
-
-
-def state_key_of(automaton: Any, task: int, q: int) -> str:
-    """The key of state ``q`` of task ``task``'s automaton: a DFA's residual key, a
-    reward machine's ``"rm:" + str(state_key(q))`` (never shared without ``state_key``).
-
-    >>> from automata import compile_dfa
-    >>> state_key_of(compile_dfa("F a"), 0, 0) == compile_dfa("F a").residual_key(0)
-    True
-    """
-    if hasattr(automaton, "residual_key"):
-        return str(automaton.residual_key(q))
-    if hasattr(automaton, "state_key"):
-        return f"rm:{automaton.state_key(q)}"
-    return f"rm:task{task}:q{q}"
-
-
-def _residual_text(automaton: Any, q: int, key: str) -> str:
-    if hasattr(automaton, "residual"):
-        return str(automaton.residual(q))
-    return key
-
-
-def _num_states(automaton: Any) -> int:
-    if hasattr(automaton, "num_states"):
-        return int(automaton.num_states)
-    if hasattr(automaton, "accepting"):
-        return len(np.asarray(automaton.accepting))
-    return int(np.asarray(automaton.tables([frozenset()])[0]).shape[0])
-
-
-def _accepting_state(automaton: Any, q: int) -> bool:
-    accepting = getattr(automaton, "accepting", None)
-    return bool(np.asarray(accepting)[q]) if accepting is not None else False
-
-
-def _terminal_states(automaton: Any, tables: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
-    """States that are accepting or dead (DFA), or terminal (a reward machine's ``terminal``)."""
-    if hasattr(automaton, "accepting") and hasattr(automaton, "dead"):
-        return np.asarray(automaton.accepting, dtype=bool) | np.asarray(automaton.dead, dtype=bool)
-    terminal = getattr(automaton, "terminal", None)
-    if terminal is not None:
-        return np.asarray(terminal, dtype=bool)
-    return np.zeros(_num_states(automaton), dtype=bool)

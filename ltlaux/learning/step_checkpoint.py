@@ -53,7 +53,8 @@ def restore_source(env: Any, meta: dict[str, Any], letters: list[frozenset[str]]
     (True, True, 0)
     """
     from ltlaux.errors import CheckpointError
-    from ltlaux.learning.stepping import ObservationIndex, StepSource
+    from ltlaux.learning.observations import ObservationIndex
+    from ltlaux.learning.stepping import StepSource
 
     identity = env_identity(env)
     if identity != meta["env"]:
@@ -119,7 +120,7 @@ def _identity_text(identity: dict[str, Any]) -> str:
 
 
 def encode_observation(obs: Any) -> Any:
-    """A hashable observation key (:func:`_hashable`'s) as JSON: tuples and bytes tagged.
+    """A hashable observation key (:func:`ltlaux.learning.observations.hashable`'s) as JSON: tuples and bytes tagged.
 
     >>> encode_observation((1, "a", (2.5, None))), encode_observation(((2,), b"ab"))
     ({'t': [1, 'a', {'t': [2.5, None]}]}, {'t': [{'t': [2]}, {'b': 'YWI='}]})

@@ -40,71 +40,25 @@ from __future__ import annotations
 import copy
 import itertools
 import warnings
-from collections.abc import Hashable
 from typing import Any
 
 import numpy as np
 
+from ltlaux._moved import getattr_for
 from ltlaux.envs.labelling import as_letter, info_labeller, resolve_labeller
 from ltlaux.errors import ConfigError
 from ltlaux.learning.counters import S_ACCEPTED, S_CELL, S_EP_STEP, S_EPISODE, S_UB
 from ltlaux.learning.evaluation import Evaluation, normalised
+from ltlaux.learning.observations import ObservationIndex
 from ltlaux.learning.optimum import Optimum
 from ltlaux.learning.tasks import task_propositions
 
-__all__ = ["MAX_PRECOMPUTED", "ObservationIndex", "StepSource"]
+__all__ = ["MAX_PRECOMPUTED", "StepSource"]
 
 #: Up to this many task propositions the state space is built over every subset of them at once.
 MAX_PRECOMPUTED = 8
 
 _INITIAL_CAPACITY = 64
-
-
-class ObservationIndex:
-    """Observations to rows: ``obs - start`` of a ``Discrete`` space, else first seen.
-
-    >>> index = ObservationIndex(offset=None)
-    >>> index.add((0, 1)), index.add((2, 2)), index.add((0, 1)), index.get((5, 5)), len(index)
-    (0, 1, 0, None, 2)
-    >>> ObservationIndex(offset=0).get(7)
-    7
-    """
-
-    def __init__(self, offset: int | None, size: int | None = None) -> None:
-        self.offset = offset
-        self.size = size
-        self.table: dict[Hashable, int] = {}
-
-    def get(self, obs: Any) -> int | None:
-        """The row of ``obs``, or ``None`` if it was never seen."""
-        if self.offset is not None:
-            return int(obs) - self.offset
-        return self.table.get(_hashable(obs))
-
-    def add(self, obs: Any) -> int:
-        """The row of ``obs``, giving it the next free one if it is new."""
-        if self.offset is not None:
-            return int(obs) - self.offset
-        key = _hashable(obs)
-        index = self.table.get(key)
-        if index is None:
-            index = self.table[key] = len(self.table)
-        return index
-
-    def __len__(self) -> int:
-        return int(self.size) if self.offset is not None else len(self.table)
-
-
-def _hashable(obs: Any) -> Hashable:
-    if isinstance(obs, np.ndarray):
-        return (obs.shape, obs.tobytes())
-    if isinstance(obs, dict):
-        return tuple(sorted((k, _hashable(v)) for k, v in obs.items()))
-    try:
-        hash(obs)
-    except TypeError:
-        raise ConfigError(f"expected a hashable or array observation, got {type(obs).__name__}") from None
-    return obs
 
 
 class StepSource:
@@ -432,3 +386,7 @@ class StepSource:
 
 def _row(index: int | None) -> int:
     return -1 if index is None else int(index)
+
+
+#: ``ObservationIndex`` lived here (``ltlaux/_moved.py``).
+__getattr__ = getattr_for(__name__)

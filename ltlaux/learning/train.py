@@ -32,7 +32,8 @@ from ltlaux.learning.behaviour import Behaviour
 from ltlaux.learning.checkpoint import checkpoint_path as _as_checkpoint_path
 from ltlaux.learning.config import RunConfig
 from ltlaux.learning.results import TrainingRun
-from ltlaux.learning.trainer import Progress, Trainer, resolve_learner
+from ltlaux.learning.start import resolve_learner
+from ltlaux.learning.trainer import Progress, Trainer
 
 __all__ = ["resume", "train"]
 

@@ -39,55 +39,21 @@ from typing import Any
 
 import numpy as np
 
+from ltlaux._moved import getattr_for
 from ltlaux.errors import ConfigError
-from ltlaux.learning import persistence
-from ltlaux.learning.behaviour import Behaviour, resolve_behaviour
-from ltlaux.learning.config import RunConfig, TrainConfig
-from ltlaux.learning.counters import S_ACCEPTED, S_EPISODE, S_STEPS, new_state
+from ltlaux.learning import persistence, start
+from ltlaux.learning.behaviour import Behaviour
+from ltlaux.learning.config import RunConfig
+from ltlaux.learning.counters import S_ACCEPTED, S_EPISODE, S_STEPS
 from ltlaux.learning.evaluation import Evaluation
 from ltlaux.learning.optimum import Optimum, distances, task_optimum
 from ltlaux.learning.results import LearningCurves, TrainingRun
-from ltlaux.learning.sources import dynamics_fingerprint, exact_world, time_limit, world_fingerprint
-from ltlaux.learning.states import TaskStates, build_states
-from ltlaux.learning.tasks import automaton_of, task_formula, warn_early_acceptance
+from ltlaux.learning.sources import world_fingerprint
+from ltlaux.learning.states import TaskStates
 
-__all__ = ["LEARNERS", "Progress", "ROUTES", "Trainer"]
+__all__ = ["Progress", "Trainer"]
 
 Progress = Callable[[int], None]
-
-#: The environment routes: ``"auto"`` picks the array route when it can.
-ROUTES = ("auto", "arrays", "step")
-#: The learners of the pipeline.
-LEARNERS = ("tabular", "deep")
-
-
-def resolve_learner(learner: str | None, config: RunConfig | None) -> tuple[str, RunConfig]:
-    """The learner's name and its configuration: ``learner`` if given, else the config's type.
-
-    >>> resolve_learner(None, None)
-    ('tabular', TrainConfig(alpha=0.1, gamma=0.99, epsilon=0.1, q_init=0.0, horizon=1000, steps=200000, eval_interval=5000, seed=0, chunk_steps=100000))
-    >>> resolve_learner("deep", None)[1].batch_size
-    256
-    >>> resolve_learner("deep", TrainConfig())
-    Traceback (most recent call last):
-    ...
-    ltlaux.errors.ConfigError: expected a DeepConfig for learner='deep', got TrainConfig
-    """
-    if learner is not None and learner not in LEARNERS:
-        raise ConfigError(f"expected learner one of {', '.join(map(repr, LEARNERS))}, got {learner!r}")
-    if config is not None and not isinstance(config, RunConfig):
-        raise ConfigError(f"expected config a TrainConfig or a DeepConfig, got {type(config).__name__}")
-    name = learner or (config.learner if config is not None else "tabular")
-    if config is None:
-        if name == "deep":
-            from ltlaux.learning.deep.config import DeepConfig
-
-            return name, DeepConfig()
-        return name, TrainConfig()
-    if config.learner != name:
-        want = "DeepConfig" if name == "deep" else "TrainConfig"
-        raise ConfigError(f"expected a {want} for learner={name!r}, got {type(config).__name__}")
-    return name, config
 
 
 @dataclass
@@ -102,6 +68,7 @@ class Trainer:
 
     >>> import tempfile, pathlib
     >>> from ltlaux.envs.examples import line_world
+    >>> from ltlaux.learning.config import TrainConfig
     >>> cfg = TrainConfig(steps=300, eval_interval=100)
     >>> trainer = Trainer.create(line_world(3), "F goal", config=cfg, seed=1)
     >>> trainer.advance(150); trainer.step, trainer.curve_steps
@@ -200,97 +167,9 @@ class Trainer:
         learner: str | None = None,
         features: Any = None,
     ) -> Trainer:
-        """A fresh run (see :func:`~ltlaux.learning.train` for the arguments)."""
-        name, config = resolve_learner(learner, config)
-        if seed is not None:
-            config = config.replace(seed=seed)
-        behaviour = resolve_behaviour(behaviour)
-        if route not in ROUTES:
-            raise ConfigError(f"expected route one of {', '.join(map(repr, ROUTES))}, got {route!r}")
-        if name == "deep" and route == "arrays":
-            raise ConfigError("expected route 'auto' or 'step' with learner='deep' (a network learns through the "
-                              "env's step), got 'arrays'")
-        if name == "deep" and warm_start is not None:
-            raise ConfigError("expected no warm_start with learner='deep' (a warm start reuses Q tables), got one")
-        if features is not None and name != "deep":
-            raise ConfigError("expected features= only with learner='deep', got it with the tabular learner")
-        if name == "deep" and not hasattr(env, "action_space") and exact_world(env) is not None:
-            from ltlaux.envs.arrays import ArrayEnv
-
-            env = ArrayEnv(exact_world(env))         # a world of arrays, seen through step like any env
-        world = exact_world(env) if route != "step" and labeller is None and name == "tabular" else None
-        if route == "arrays" and world is None:
-            why = "a labeller was given" if labeller is not None else "the env has no exact arrays or a dynamics-changing wrapper"
-            raise ConfigError(f"expected an environment usable through exact arrays for route='arrays', got one where {why}")
-        if isinstance(aux_tasks, (str, bytes)) or not isinstance(aux_tasks, Iterable):
-            raise ConfigError(f"expected aux_tasks a list of tasks, got {aux_tasks!r}")
-        if warm_start is not None and not isinstance(warm_start, (TaskStates, str, os.PathLike)):
-            raise ConfigError(f"expected warm_start a PolicyBank or a checkpoint path, got {type(warm_start).__name__}")
-        limit = time_limit(env)
-        if limit is not None and limit < config.horizon:   # the env's TimeLimit is honoured on both routes
-            config = config.replace(horizon=limit)
-        formulas = [task_formula(target)] + [task_formula(t) for t in aux_tasks]
-        dfas = [automaton_of(f) for f in formulas]
-        stepper = None
-        if world is not None:
-            letters, start_letter = world.letters, int(np.asarray(world.label_id)[int(world.start)])
-            start = int(world.start)
-            num_cells, num_actions = (int(x) for x in np.asarray(world.next_cell).shape)
-        else:
-            from ltlaux.learning.stepping import StepSource
-
-            stepper = StepSource.open(env, dfas, labeller, seed=config.seed)
-            letters, start_letter, start = stepper.letters, stepper.start_letter, stepper.start
-            num_cells, num_actions = stepper.num_cells, stepper.num_actions
-        texts = [str(f) for f in formulas]
-        if name == "tabular":
-            from ltlaux.learning.tabular.bank import build_bank
-
-            bank: TaskStates = build_bank(dfas, texts, letters, start_letter=start_letter, num_cells=num_cells,
-                                          num_actions=num_actions, q_init=config.q_init)   # type: ignore[attr-defined]
-        else:
-            bank = build_states(dfas, texts, letters, start_letter=start_letter, every_state=True)
-        if int(bank.task_start[0]) >= bank.num_states:
-            verdict = "satisfied" if int(bank.task_start[0]) == bank.accept_id else "violated"
-            raise ConfigError(
-                f"expected a target task that the start cell's label does not decide, got {formulas[0]} ({verdict} at the start)"
-            )
-        warn_early_acceptance(dfas, formulas, bank.letters, start_letter, stacklevel=4)
-        if world is not None:
-            bank.fingerprint = dynamics_fingerprint(world)   # type: ignore[attr-defined]
-        warm = 0
-        if warm_start is not None:
-            warm = persistence.warm_start(bank, warm_start)
-        hoa = tuple(d.to_hoa() if hasattr(d, "to_hoa") else "" for d in dfas)
-        behaviour_tasks = behaviour.episode_tasks(bank.task_start, bank.num_states)
-        the_learner = None
-        if name == "deep":
-            from ltlaux.learning.deep.learner import DeepLearner
-
-            the_learner = DeepLearner(bank, config, env.observation_space, num_actions, features)  # type: ignore[arg-type]
-        trainer = cls(
-            world=world,
-            bank=bank,
-            config=config,
-            behaviour=behaviour,
-            seed=config.seed,
-            rng=np.random.default_rng(config.seed),
-            state=new_state(start, int(bank.task_start[behaviour_tasks[0]])),
-            visits=np.zeros(num_cells, dtype=np.int64),
-            visits_first=np.zeros(num_cells, dtype=np.int64),
-            visits_current=np.zeros(num_cells, dtype=np.int64),
-            visits_last=np.zeros(num_cells, dtype=np.int64),
-            hoa=hoa,
-            warm_started=warm,
-            stepper=stepper,
-            time_limit=limit,
-            automata=tuple(dfas),
-            learner=the_learner,
-        )
-        for counts in (trainer.visits, trainer.visits_first, trainer.visits_current):
-            counts[start] += 1
-        trainer._record()
-        return trainer
+        """A fresh run (see :func:`~ltlaux.learning.train` for the arguments; :func:`ltlaux.learning.start.create`)."""
+        return start.create(cls, env, target, aux_tasks, behaviour, config, seed, warm_start, labeller=labeller,
+                            route=route, learner=learner, features=features)
 
     # -- counters --------------------------------------------------------------------------
 
@@ -379,6 +258,7 @@ class Trainer:
         timed (:attr:`TrainingRun.seconds`); :func:`train` and :func:`resume` end with it.
 
         >>> from ltlaux.envs.examples import line_world
+        >>> from ltlaux.learning.config import TrainConfig
         >>> trainer = Trainer.create(line_world(3), "F goal", config=TrainConfig(steps=100, eval_interval=50))
         >>> trainer.run().curves.steps.tolist(), trainer.run(150).steps
         ([0, 50, 100], 150)
@@ -477,3 +357,7 @@ class Trainer:
         if trainer.stepper is not None:
             trainer.stepper.resume_episode(trainer)
         return trainer
+
+
+#: ``ROUTES`` lived here (``ltlaux/_moved.py``).
+__getattr__ = getattr_for(__name__)

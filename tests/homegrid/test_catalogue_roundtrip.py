@@ -6,7 +6,8 @@ from pathlib import Path
 
 import pytest
 
-from homegrid.catalogue import format_catalogue, parse_catalogue
+from homegrid.catalogue import format_catalogue
+from homegrid.objects_file import parse_catalogue
 
 DATA = Path(__file__).resolve().parents[2] / "homegrid" / "data"
 

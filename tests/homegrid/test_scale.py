@@ -10,7 +10,7 @@ import homegrid
 from homegrid.errors import MapError
 from homegrid.grid import parse_grid
 from homegrid.scale import scale_grid, scale_map_text
-from homegrid.world import default_map_path, default_objects_path
+from homegrid.house import default_map_path, default_objects_path
 
 
 @pytest.mark.parametrize("k", [1, 2, 3])

@@ -11,7 +11,8 @@ from ltlaux.generation.embeddings import HashingEncoder
 from ltlaux.errors import ConfigError
 from ltlaux.experiments.config import PaperConfig
 from ltlaux.experiments.report import finite_json
-from ltlaux.experiments.sensitivity import SensitivityGrid, format_phase_table, run_sensitivity, write_sensitivity
+from ltlaux.experiments.sensitivity import SensitivityGrid, run_sensitivity
+from ltlaux.experiments.sensitivity_report import format_phase_table, write_sensitivity
 
 BASE = PaperConfig(n_aux=2, conditions=("ours", "baseline1", "single"), task="F(fridge & F stove)")
 GRID = SensitivityGrid(steps=(3_000, 6_000), q_init=(0.0, 1.0), seeds=2, eval_points=3, base=BASE)

@@ -9,7 +9,8 @@ from hypothesis import strategies as st
 
 from automata import compile_dfa, reward_machine
 from ltlaux.errors import ConfigError
-from ltlaux.learning.states import TaskStates, build_states, state_key_of
+from ltlaux.learning.states import TaskStates, build_states
+from ltlaux.learning.transitions import state_key_of
 from tests.strategies import automata_formulas, automata_letters
 
 

@@ -148,7 +148,7 @@ def test_reward_machine_rewards_reach_the_deep_learner_as_they_reach_the_tabular
     tabular bank's, and both equal the automaton's own step (``rm.step``; a DFA: 1 on
     entering acceptance), an independent route; and the minibatches carry them."""
     from ltlaux.learning.policies import advance_automaton
-    from ltlaux.learning.states import state_key_of
+    from ltlaux.learning.transitions import state_key_of
 
     rm = automata.parse_reward_machine(RM_TEXT, "two_rewards.txt")
     gym = __import__("gymnasium")
