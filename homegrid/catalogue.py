@@ -16,6 +16,8 @@ from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, overload
 
+from homegrid._moved import moved_to
+
 if TYPE_CHECKING:
     from homegrid.objects_file import Entry
 
@@ -227,22 +229,4 @@ def format_catalogue(catalogue: Catalogue | Sequence[Entry], zones: Sequence[tup
 #: Names that moved to :mod:`homegrid.objects_file`; ``homegrid.catalogue.<name>`` works for one release.
 _MOVED = ("Entry", "ObjectsFile", "OBJECT_KEYS", "REQUIRED_KEYS", "TOP_LEVEL_KEYS", "parse_catalogue",
           "parse_objects_file")
-
-
-def __getattr__(name: str) -> object:
-    """``homegrid.catalogue.parse_catalogue`` and the other moved names, warned (PEP 562).
-
-    >>> import warnings
-    >>> with warnings.catch_warnings(record=True) as caught:
-    ...     warnings.simplefilter("always")
-    ...     from homegrid.catalogue import parse_catalogue
-    >>> parse_catalogue.__module__, str(caught[0].message)
-    ('homegrid.objects_file', 'homegrid.catalogue.parse_catalogue moved to homegrid.objects_file.parse_catalogue')
-    """
-    import sys
-    import warnings
-
-    if name not in _MOVED:
-        raise AttributeError(f"module 'homegrid.catalogue' has no attribute {name!r}")
-    warnings.warn(f"homegrid.catalogue.{name} moved to homegrid.objects_file.{name}", DeprecationWarning, stacklevel=2)
-    return getattr(sys.modules["homegrid.objects_file"], name)
+__getattr__ = moved_to("homegrid.catalogue", "homegrid.objects_file", _MOVED)

@@ -19,6 +19,7 @@ from __future__ import annotations
 from collections import deque
 from dataclasses import dataclass
 
+from homegrid._moved import moved_to
 import numpy as np
 
 from homegrid.errors import CatalogueError
@@ -213,22 +214,4 @@ def _check_walls(grid: Grid, walls: tuple[tuple[tuple[int, int], tuple[int, int]
 #: The house's building and its files are :mod:`homegrid.house`; ``homegrid.world.<name>`` works for one release.
 _MOVED = ("House", "build_house", "copy_house", "default_map_path", "default_objects_path", "load_house",
           "load_map_text", "read_text_file")
-
-
-def __getattr__(name: str) -> object:
-    """``homegrid.world.load_house`` and the other moved names, warned (PEP 562).
-
-    >>> import warnings
-    >>> with warnings.catch_warnings(record=True) as caught:
-    ...     warnings.simplefilter("always")
-    ...     from homegrid.world import default_map_path
-    >>> default_map_path.__module__, str(caught[0].message)
-    ('homegrid.house', 'homegrid.world.default_map_path moved to homegrid.house.default_map_path')
-    """
-    import sys
-    import warnings
-
-    if name not in _MOVED:
-        raise AttributeError(f"module 'homegrid.world' has no attribute {name!r}")
-    warnings.warn(f"homegrid.world.{name} moved to homegrid.house.{name}", DeprecationWarning, stacklevel=2)
-    return getattr(sys.modules["homegrid.house"], name)
+__getattr__ = moved_to("homegrid.world", "homegrid.house", _MOVED)

@@ -81,6 +81,13 @@ NAMES: dict[tuple[str, str], str] = {
     ("ltlaux.generate", "random_sequential_tasks"): "ltlaux.generation.baselines:random_sequential_tasks",
     ("ltlaux.generate", "random_swap_tasks"): "ltlaux.generation.baselines:random_swap_tasks",
     ("ltlaux.generate", "sequence_formula"): "ltlaux.generation.baselines:sequence_formula",
+    ("ltlaux.generate", "AuxTask"): "ltlaux.generation.tasks:AuxTask",
+    ("ltlaux.generate", "format_formula"): "ltlaux.generation.tasks:format_formula",
+    ("ltlaux.generate", "count_distinct_tasks"): "ltlaux.generation.tasks:count_distinct_tasks",
+    ("ltlaux.generate", "DEFAULT_C"): "ltlaux.generation.ucb:DEFAULT_C",
+    ("ltlaux.generate", "ucb_choice"): "ltlaux.generation.ucb:ucb_choice",
+    ("ltlaux.generate", "ucb_ranking"): "ltlaux.generation.ucb:ucb_ranking",
+    ("ltlaux.generate", "ucb_scores"): "ltlaux.generation.ucb:ucb_scores",
     ("ltlaux.environments", "discover_catalogue"): "ltlaux.generation.discovery:discover_catalogue",
     # the paper experiment's configuration and records have modules of their own
     ("ltlaux.experiments.paper", "CONDITIONS"): "ltlaux.experiments.config:CONDITIONS",
@@ -124,6 +131,9 @@ NAMES: dict[tuple[str, str], str] = {
     ("ltlaux.deep.relabel", "StateSpace"): "ltlaux.learning.states:TaskStates",
     ("ltlaux.deep.relabel", "relabel"): "ltlaux._moved:relabel",
     ("ltlaux.deep.cli", "run_deep"): "ltlaux.commands.train:run",
+    ("ltlaux.deep.cli", "format_deep_run"): "ltlaux.commands.train:format_run",
+    ("ltlaux.deep", "relabel_reference"): "ltlaux._moved:relabel_reference",
+    ("ltlaux.deep.relabel", "relabel_reference"): "ltlaux._moved:relabel_reference",
     ("ltlaux.deep.paper", "run_one_deep"): "ltlaux._moved:run_one_deep",
     ("ltlaux.deep.paper", "PAPER_DEEP"): "ltlaux.experiments.config:PAPER_DEEP",
     # the policy bank's module was split: the state space is shared by both learners
@@ -287,6 +297,27 @@ def relabel(space: Any, columns: Any) -> Any:
     """``ltlaux.deep.relabel.relabel(space, columns)``: now ``space.relabel(columns)`` (rewards as float32)."""
     nxt, reward, done = space.relabel(columns)
     return nxt, reward.astype("float32"), done
+
+
+def relabel_reference(space: Any, letters: Any) -> Any:
+    """``ltlaux.deep.relabel.relabel_reference``: every state's ``(u, u', reward, done)`` from each task's reward machine."""
+    reward_machine = resolve("automata:reward_machine")
+    state_key_of = resolve("ltlaux.learning.transitions:state_key_of")
+    out = []
+    machines = [reward_machine(d) for d in space.automata]
+    for letter in letters:
+        rows = []
+        for t, rm in enumerate(machines):
+            for q in range(rm.num_states):
+                u = space.state_of(state_key_of(space.automata[t], t, q))
+                if bool(rm.terminal[q]) or u is None:
+                    continue
+                q2, r, done = rm.step(q, letter)
+                v = (space.accept_id if r > 0 else space.dead_id) if done else space.state_of(
+                    state_key_of(space.automata[t], t, q2))
+                rows.append((int(u), int(v), float(r), bool(done)))
+        out.append(rows)
+    return out
 
 
 def task_optimum_steps(env: Any, space: Any, gamma: float, horizon: int) -> Any:

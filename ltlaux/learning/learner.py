@@ -18,7 +18,8 @@ current observation row, the behaviour's automaton state and the step counters.
 - ``choose(obs, row, u, r1, r2)``: the behaviour's action in ``row`` (observation
   ``obs``) for automaton state ``u``, from one row of uniforms (``r1`` decides
   exploration, ``r2`` picks the action or breaks a tie); it also remembers the action;
-- ``observe(obs2, row2, letter, flags, r1, r2)``: the real transition from the current
+- ``observe(obs2, row2, letter, flags, r1, r2)`` (``observe(row2, letter, flags, r1, r2)``
+  for a learner that reads no raw observation): the real transition from the current
   row with the remembered action into ``row2`` with letter column ``letter``; update
   every automaton state, move the behaviour's state along ``letter``, count the step;
   ``flags`` bit 0: the env terminated (nothing bootstraps), bit 1: choose the next
@@ -40,8 +41,9 @@ import numpy as np
 
 __all__ = ["Learner", "StepHooks"]
 
-#: ``(choose, observe)`` of the step loop (see the module docstring).
-StepHooks = tuple[Callable[..., int], Callable[..., int]]
+#: ``(choose, observe, wants_observations)`` of the step loop (see the module docstring); a
+#: learner that reads no raw observation (the tabular one) takes ``observe(row2, letter, flags, r1, r2)``.
+StepHooks = tuple[Callable[..., int], Callable[..., int], bool]
 
 
 class Learner:
@@ -55,8 +57,8 @@ class Learner:
     name: ClassVar[str] = ""
 
     def step_hooks(self, trainer: Any) -> StepHooks:
-        """``(choose, observe)`` bound to ``trainer``'s tables and counters (called again
-        after the state space or the observation rows grew)."""
+        """``(choose, observe, wants_observations)`` bound to ``trainer``'s tables and counters
+        (called again after the state space or the observation rows grew)."""
         raise NotImplementedError
 
     def release(self, trainer: Any) -> None:

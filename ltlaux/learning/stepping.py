@@ -242,7 +242,7 @@ class StepSource:
         u0, u1 = uniforms[:, 0].tolist(), uniforms[:, 1].tolist()
         n = len(u0)
         learner = tr.learner
-        choose, observe = learner.step_hooks(tr)
+        choose, observe, wants_obs = learner.step_hooks(tr)
         bound = (tr.bank.version, self.num_cells)
         ep_step = int(tr.state[S_EP_STEP])
         trail: list[int] = []                     # rows entered in this episode, counted in bulk
@@ -253,20 +253,23 @@ class StepSource:
                 obs, _, terminated, truncated, info = env_step(a)
                 raw = info.get("propositions") if fast else labeller(obs, info)
                 l = cache.get(raw)
-                if l is None:
-                    l = self._cache_column(as_letter(raw) if fast else raw, raw)
-                s2 = int(obs) - offset if offset is not None else self.cell(tr, obs)
-                if (tr.bank.version, self.num_cells) != bound:     # the tables grew: bind the hooks again
-                    learner.grow_states(tr)
-                    tr.refresh()
-                    choose, observe = learner.step_hooks(tr)
-                    bound = (tr.bank.version, self.num_cells)
+                if l is not None and offset is not None:      # the common case: nothing can grow
+                    s2 = int(obs) - offset
+                else:
+                    if l is None:
+                        l = self._cache_column(as_letter(raw) if fast else raw, raw)
+                    s2 = int(obs) - offset if offset is not None else self.cell(tr, obs)
+                    if (tr.bank.version, self.num_cells) != bound:     # the tables grew: bind the hooks again
+                        choose, observe, wants_obs = self._rebind(tr)
+                        bound = (tr.bank.version, self.num_cells)
                 ep_step += 1
                 ended = terminated or truncated or ep_step >= horizon
                 if not ended and i + 1 < n:
-                    a = observe(obs, s2, l, 3 if terminated else 2, u0[i + 1], u1[i + 1])
+                    a = observe(obs, s2, l, 2, u0[i + 1], u1[i + 1]) if wants_obs else \
+                        observe(s2, l, 2, u0[i + 1], u1[i + 1])
                 else:
-                    a = observe(obs, s2, l, 1 if terminated else 0, 0.0, 0.0)
+                    flags = 1 if terminated else 0
+                    a = observe(obs, s2, l, flags, 0.0, 0.0) if wants_obs else observe(s2, l, flags, 0.0, 0.0)
                 trail.append(s2)
                 if a == -1 or ended:
                     self._count(tr, trail)
@@ -274,9 +277,7 @@ class StepSource:
                     obs, s = self._new_episode(tr, a == -1)
                     ep_step = 0
                     if (tr.bank.version, self.num_cells) != bound:
-                        learner.grow_states(tr)
-                        tr.refresh()
-                        choose, observe = learner.step_hooks(tr)
+                        choose, observe, wants_obs = self._rebind(tr)
                         bound = (tr.bank.version, self.num_cells)
                     if i + 1 < n:
                         a = choose(obs, s, int(tr.state[S_UB]), u0[i + 1], u1[i + 1])
@@ -284,6 +285,12 @@ class StepSource:
             self._count(tr, trail)
             self.obs = obs
             learner.release(tr)
+
+    def _rebind(self, tr: Any) -> Any:
+        """The state space or the rows grew: the learner re-reads its tables and binds its hooks again."""
+        tr.learner.grow_states(tr)
+        tr.refresh()
+        return tr.learner.step_hooks(tr)
 
     def _count(self, tr: Any, trail: list[int]) -> None:
         if not trail:
@@ -332,7 +339,7 @@ class StepSource:
 
     # -- evaluation --------------------------------------------------------------------------
 
-    def evaluate(self, tr: Any) -> Evaluation:
+    def greedy_rollouts(self, tr: Any) -> Evaluation:
         """One greedy episode per task, all tasks at once on deep copies of the env (ties: lowest action)."""
         num_tasks = len(tr.bank.task_start)
         success = np.zeros(num_tasks, dtype=bool)

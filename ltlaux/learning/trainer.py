@@ -33,7 +33,7 @@ from __future__ import annotations
 
 import os
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -151,25 +151,10 @@ class Trainer:
 
     # -- construction ----------------------------------------------------------------------
 
-    @classmethod
-    def create(
-        cls,
-        env: Any,
-        target: Any,
-        aux_tasks: Iterable[Any] = (),
-        behaviour: str | Behaviour = "epsilon-greedy",
-        config: RunConfig | None = None,
-        seed: int | None = None,
-        warm_start: Any = None,
-        *,
-        labeller: Any = None,
-        route: str = "auto",
-        learner: str | None = None,
-        features: Any = None,
-    ) -> Trainer:
-        """A fresh run (see :func:`~ltlaux.learning.train` for the arguments; :func:`ltlaux.learning.start.create`)."""
-        return start.create(cls, env, target, aux_tasks, behaviour, config, seed, warm_start, labeller=labeller,
-                            route=route, learner=learner, features=features)
+    #: A fresh run: ``Trainer.create(env, target, aux_tasks, behaviour, config, seed, warm_start, *,
+    #: labeller, route, learner, features)`` (:func:`ltlaux.learning.start.create`; the arguments
+    #: are :func:`~ltlaux.learning.train`'s).
+    create = classmethod(start.create)
 
     # -- counters --------------------------------------------------------------------------
 
@@ -208,8 +193,8 @@ class Trainer:
     def greedy_rollouts(self) -> Evaluation:
         """Greedy rollouts of every task from the start, with the current values."""
         if self.stepper is not None:
-            return self.stepper.evaluate(self)
-        return self.learner.evaluate_arrays(self)
+            return self.stepper.greedy_rollouts(self)
+        return self.learner.greedy_rollouts(self)
 
     def _record(self) -> None:
         e = self.greedy_rollouts()

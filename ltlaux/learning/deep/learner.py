@@ -219,7 +219,7 @@ class DeepLearner(Learner):
                 return -2
             return choose(obs2, s2, ub2, r1, r2)
 
-        return choose, observe
+        return choose, observe, True
 
     # -- checkpoints and policies ----------------------------------------------------------------
 

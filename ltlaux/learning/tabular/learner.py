@@ -20,6 +20,7 @@ per real transition does it (:meth:`TabularLearner.step_hooks`).
 
 from __future__ import annotations
 
+import functools
 from typing import Any, ClassVar
 
 import numpy as np
@@ -77,7 +78,7 @@ class TabularLearner(Learner):
             uniforms, tr.state, tr.visits, tr.visits_first, tr.visits_current, tr.visits_last,
         )
 
-    def evaluate_arrays(self, tr: Any) -> Any:
+    def greedy_rollouts(self, tr: Any) -> Any:
         """Greedy rollouts of every task from the start on exact arrays (compiled)."""
         delta_t, rew_t = self.tables()
         return greedy_evaluation(self.bank.q_cells, delta_t, tr.next_cell, tr.label_id, tr.start,
@@ -98,7 +99,7 @@ class TabularLearner(Learner):
             ib[kernel.IB_ACTION] = self._packed[0][kernel.IB_ACTION]
         tr.state = ib[:STATE_SIZE]            # the trainer reads its counters through this view
         q = self.bank.q_cells
-        observe_packed, choose_kernel = kernel.observe_packed, kernel.choose
+        choose_kernel = kernel.choose
 
         n = self.bank.num_states
 
@@ -107,11 +108,9 @@ class TabularLearner(Learner):
             a = ib[kernel.IB_ACTION] = choose_kernel(q, s, ub, rnd or ub >= n, epsilon, r1, r2)
             return int(a)
 
-        def observe(obs2: Any, s2: int, l: int, flags: int, r1: float, r2: float) -> int:
-            return observe_packed(q, ib, fb, s2, l, flags, r1, r2)
-
         self._packed = (ib, fb)
-        return choose, observe
+        # observe(s2, l, flags, r1, r2): the compiled call itself, its blocks bound (no observation needed)
+        return choose, functools.partial(kernel.observe_packed, q, ib, fb), False
 
     def release(self, tr: Any) -> None:
         """Detach the trainer's counters from the packed block."""

@@ -43,7 +43,7 @@ def greedy_evaluation(
     ``rew_t`` (``float64 (L, U)``) gives the rewards; by default a DFA's (1 on entering
     acceptance). The Gymnasium rollout of a policy on any env is
     :func:`ltlaux.learning.policies.evaluate`; the step route's is
-    :meth:`ltlaux.learning.stepping.StepSource.evaluate`.
+    :meth:`ltlaux.learning.stepping.StepSource.greedy_rollouts`.
 
     >>> from ltlaux.learning.optimum import distances, task_optimum
     >>> q = np.zeros((3, 1, 2)); q[:2, 0, 1] = 1.0          # always go right

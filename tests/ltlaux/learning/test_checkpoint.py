@@ -186,3 +186,75 @@ def test_train_checks_the_checkpoint_path_before_training():
     with pytest.raises(CheckpointError, match="^" + re.escape("expected a checkpoint path (str or os.PathLike), got int") + "$"):
         train(line_world(3), "F goal", steps=10**9, checkpoint_path=5, progress=calls.append)
     assert calls == []
+
+
+# ---- no pickle is ever loaded ----------------------------------------------------------------------
+
+
+class _Trap:
+    """Unpickling this runs code: it writes a file next to the checkpoint."""
+
+    def __init__(self, marker: str) -> None:
+        self.marker = marker
+
+    def __reduce__(self):
+        return (Path(self.marker).write_text, ("unpickled",))
+
+
+def _framed(path: Path, payload: bytes) -> None:
+    """A checkpoint file around ``payload``, with a valid header and checksum (as an attacker would write it)."""
+    import hashlib
+
+    header = struct.Struct("<8sIQ32s").pack(MAGIC, FORMAT_VERSION, len(payload), hashlib.sha256(payload).digest())
+    path.write_bytes(header + payload)
+
+
+def _npz(**arrays) -> bytes:
+    import io
+    import json
+
+    buffer = io.BytesIO()
+    meta = np.frombuffer(json.dumps({"kind": "ltlaux.learning.Trainer"}).encode(), dtype=np.uint8)
+    np.savez(buffer, __meta__=meta, **arrays)            # np.savez pickles object arrays
+    return buffer.getvalue()
+
+
+@pytest.mark.parametrize("how", ["object array", "pickled bytes", "old deep kind"])
+def test_a_crafted_checkpoint_holding_a_pickle_is_refused_before_anything_is_unpickled(tmp_path, how):
+    import pickle
+
+    from ltlaux.envs.examples import line_world
+    from ltlaux.learning import Trainer
+
+    marker = tmp_path / "ran.txt"
+    path = tmp_path / "evil.ckpt"
+    if how == "object array":
+        _framed(path, _npz(q=np.array([_Trap(str(marker))], dtype=object)))
+        message = "expected a checkpoint without pickled objects, got an object array (a pickle) in "
+    elif how == "pickled bytes":
+        blob = np.frombuffer(pickle.dumps(_Trap(str(marker))), dtype=np.uint8)
+        _framed(path, _npz(envs=blob))
+        message = "expected a checkpoint without pickled objects, got array 'envs' that holds a pickle in "
+    else:
+        blob = np.frombuffer(pickle.dumps(_Trap(str(marker))), dtype=np.uint8)
+        write_checkpoint(path, {"torch": np.zeros(3, dtype=np.uint8), "envs": blob}, {"kind": "ltlaux.deep.DeepTrainer"})
+        message = ("expected a checkpoint without pickled objects, got a deep checkpoint of an older release, "
+                   "whose environments are pickled (kind ltlaux.deep.DeepTrainer) in ")
+    for load in (read_checkpoint, lambda p: Trainer.load(line_world(3), p)):
+        with pytest.raises(CheckpointError) as info:
+            load(path)
+        assert str(info.value).startswith(message) and "\n" not in str(info.value)
+    assert not marker.exists()
+
+
+def test_no_module_of_the_package_unpickles_or_loads_torch_files_with_code() -> None:
+    root = Path(__file__).resolve().parents[3]
+    offenders = []
+    for path in sorted((root / "ltlaux").rglob("*.py")):
+        text = path.read_text(encoding="utf-8")
+        for bad in ("pickle.load", "pickle.loads", "allow_pickle=True", "weights_only=False"):
+            if bad in text:
+                offenders.append(f"{path.relative_to(root)}: {bad}")
+        if "torch.load(" in text and "weights_only=True" not in text:
+            offenders.append(f"{path.relative_to(root)}: torch.load without weights_only=True")
+    assert offenders == []

@@ -266,3 +266,27 @@ def test_an_env_without_info_propositions_and_no_labeller_is_warned_about():
     with warnings.catch_warnings():
         warnings.simplefilter("error")               # a labeller that reports it: no warning
         train(gymnasium.make("FrozenLake-v1"), "F goal", labeller=frozen_lake_labeller, steps=20_000, seed=0)
+
+
+def test_letters_added_mid_run_learn_what_precomputed_letters_learn(monkeypatch):
+    """With more propositions than the precomputed limit the state space grows as letters
+    appear, mid-episode and mid-stretch; the Q values learned, state by state, are those of
+    the run whose letters were all known from the start (same env, same random stream)."""
+    import homegrid
+    from ltlaux.learning import TrainConfig, Trainer
+    from ltlaux.learning import stepping
+
+    tasks = ("F(fridge & F stove)", ["F(kitchen_sink & F fridge)", "F(stove & F(fridge & F kitchen_sink))", "F sofa"])
+    cfg = TrainConfig(steps=30_000, eval_interval=10_000, chunk_steps=777, alpha=0.5, gamma=0.95, epsilon=0.3)
+    runs = []
+    for limit in (8, 0):
+        monkeypatch.setattr(stepping, "MAX_PRECOMPUTED", limit)
+        t = Trainer.create(homegrid.make(max_episode_steps=None), *tasks, config=cfg, route="step")
+        t.advance(cfg.steps)
+        runs.append(t)
+    known, grown = runs
+    assert not grown.stepper.precomputed and grown.bank.version > 1 and known.bank.version == 0
+    assert set(grown.bank.keys) <= set(known.bank.keys) and len(grown.bank.letters) == 5 == grown.bank.version + 1
+    for key in grown.bank.keys:
+        assert np.array_equal(known.bank.q_for_key(key), grown.bank.q_for_key(key)), key
+    assert (known.episodes, known.accepted_episodes) == (grown.episodes, grown.accepted_episodes)

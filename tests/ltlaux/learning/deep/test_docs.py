@@ -15,5 +15,10 @@ def test_the_docs_example_runs() -> None:
     namespace: dict = {}
     exec(block.replace("steps=30_000", "steps=1_200"), namespace)
     run = namespace["run"]
-    assert run.steps == 1_200 and len(run.tasks) == 21 and run.automaton_states == 35
-    assert run.optimal_steps[0] == 7 and run.relabelled == 1_200 * 35
+    assert run.learner == "deep" and run.steps == 1_200 and len(run.tasks) == 21 and run.bank.num_states == 35
+    assert run.optimal_steps[0] == 7 and run.stats["relabelled"] == 1_200 * 35
+    assert namespace["act"](env_obs(namespace), 0) in range(4)
+
+
+def env_obs(namespace: dict) -> int:
+    return namespace["env"].reset(seed=0)[0]
