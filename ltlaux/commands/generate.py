@@ -250,17 +250,20 @@ def run(args: argparse.Namespace) -> int:
     check_context_options(args, source)
     catalogue = load_catalogue(args.objects)
     target = automata.parse(args.formula, strict=True)
-    context, _env = make_context(args, source)
+    context, env = make_context(args, source)
     if args.method == "ucb":
         tasks = generate_auxiliary_tasks(
             target, catalogue, n=args.n, c=args.c, seed=args.seed, encoder=make_encoder(args),
             context=context, k=args.k, include_own=args.include_own, fallback=not args.no_fallback,
+            env=env,
         )
     elif args.method == "random-swap":
         tasks = random_swap_tasks(target, catalogue, args.n, args.seed)
     else:
+        from ltlaux.generation.feasibility import graph_of
+
         tasks = random_sequential_tasks(catalogue, len(automata.propositions(target)), args.n, args.seed,
-                                        exclude=[target])
+                                        exclude=[target], graph=None if env is None else graph_of(env))
     same = _same_zone(tasks, catalogue)
     config = {"formula": format_formula(target), "n": args.n, "c": args.c, "seed": args.seed,
               "method": args.method, "source": source, "context": getattr(context, "context_id", context),

@@ -173,6 +173,7 @@ def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[An
     target = automata.parse(args.formula, propositions=names, strict=True)
     aux: list[Any] = [automata.parse(a, propositions=names, strict=True) for a in args.aux]
     context: Any = None
+    experience: Any = None
     if catalogue is None and (args.aux_from_generate or args.aux_random):
         from ltlaux.generation.context import ExperienceContext
         from ltlaux.generation.experience import DEFAULT_EXPLORE_STEPS
@@ -180,19 +181,25 @@ def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[An
         steps = getattr(args, "explore_steps", None) or DEFAULT_EXPLORE_STEPS
         catalogue, experience = discover_catalogue(env, target, steps, seed=args.seed or 0, labeller=labeller)
         context = ExperienceContext(experience=experience, labeller=labeller)
+    graph = None
+    if args.aux_from_generate or args.aux_random:
+        from ltlaux.generation.feasibility import graph_of
+
+        graph = graph_of(env, labeller, experience)   # only tasks the env can satisfy
     if args.aux_from_generate:
         from ltlaux.generation.embeddings import HashingEncoder
         from ltlaux.generation.generate import generate_auxiliary_tasks
 
         encoder = HashingEncoder() if args.encoder == "hashing" else None    # None: MiniLM
         aux += [t.formula for t in generate_auxiliary_tasks(target, catalogue, n=args.aux_from_generate,
-                                                            seed=args.seed or 0, encoder=encoder, context=context)]
+                                                            seed=args.seed or 0, encoder=encoder, context=context,
+                                                            graph=graph)]
     if args.aux_random:
         from ltlaux.generation.baselines import random_sequential_tasks
 
         length = len(automata.propositions(target))
         aux += [t.formula for t in random_sequential_tasks(catalogue, length, args.aux_random,
-                                                           seed=args.seed or 0, exclude=[target])]
+                                                           seed=args.seed or 0, exclude=[target], graph=graph)]
     return target, aux
 
 

@@ -5,6 +5,12 @@ propositions true in the state the environment has just reached (its *letter*).
 HomeGrid, and every environment of this project, puts that set in
 ``info["propositions"]``; :func:`info_labeller` reads it and is the default.
 
+A labeller may also take the step's outcome, ``labeller(obs, info, reward, terminated)``
+(four parameters; detected from its signature, :func:`takes_step_context`), so that a
+fall or a penalty can be a proposition (CliffWalking's fall: reward -100, back to the
+start). After a reset it gets ``reward=0.0, terminated=False``; :func:`label_step`
+calls a labeller of either form.
+
 >>> sorted(info_labeller(17, {"propositions": ("fridge", "stove")}))
 ['fridge', 'stove']
 >>> info_labeller(0, {})
@@ -23,7 +29,7 @@ from typing import Any, Protocol, runtime_checkable
 from ltlaux.errors import ConfigError
 
 __all__ = ["Labeller", "as_letter", "frozen_lake_8x8_labeller", "frozen_lake_labeller", "grid_labeller", "info_labeller",
-           "resolve_labeller"]
+           "label_step", "resolve_labeller", "takes_step_context"]
 
 
 @runtime_checkable
@@ -77,6 +83,38 @@ def resolve_labeller(labeller: Labeller | None) -> Labeller:
             f"got {type(labeller).__name__}"
         )
     return labeller
+
+
+def takes_step_context(labeller: Any) -> bool:
+    """Whether ``labeller`` takes ``(obs, info, reward, terminated)`` rather than ``(obs, info)``.
+
+    Read from its signature: four or more positional parameters. A callable whose
+    signature cannot be read is taken to be of the two-parameter form.
+
+    >>> takes_step_context(info_labeller), takes_step_context(lambda obs, info, reward, terminated: frozenset())
+    (False, True)
+    """
+    import inspect
+
+    try:
+        params = inspect.signature(labeller).parameters.values()
+    except (TypeError, ValueError):
+        return False
+    positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    return len(positional) >= 4 or any(p.kind == p.VAR_POSITIONAL for p in params)
+
+
+def label_step(labeller: Any, obs: Any, info: Mapping[str, Any], reward: float = 0.0,
+               terminated: bool = False) -> Any:
+    """Call a labeller of either form (see the module docstring) on one step's outcome.
+
+    >>> fall = lambda obs, info, reward, terminated: frozenset({"fall"} if reward <= -100 else ())
+    >>> label_step(fall, 36, {}, -100.0, False), label_step(info_labeller, 0, {"propositions": ("a",)}, -1.0)
+    (frozenset({'fall'}), frozenset({'a'}))
+    """
+    if takes_step_context(labeller):
+        return labeller(obs, info, reward, terminated)
+    return labeller(obs, info)
 
 
 def grid_labeller(desc: Sequence[str], names: Mapping[str, str]) -> Labeller:

@@ -51,7 +51,7 @@ from gymnasium import spaces
 
 import automata
 from ltlaux.errors import ConfigError
-from ltlaux.envs.labelling import Labeller, as_letter, resolve_labeller
+from ltlaux.envs.labelling import Labeller, as_letter, label_step, resolve_labeller
 
 __all__ = ["TaskWrapper", "task_machine", "OBSERVATIONS"]
 
@@ -161,8 +161,8 @@ class TaskWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         onehot[q] = 1.0
         return np.concatenate([flat, onehot])
 
-    def _label(self, obs: Any, info: dict[str, Any]) -> frozenset[str]:
-        return as_letter(self.labeller(obs, info))
+    def _label(self, obs: Any, info: dict[str, Any], reward: float = 0.0, terminated: bool = False) -> frozenset[str]:
+        return as_letter(label_step(self.labeller, obs, info, reward, terminated))
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[Any, dict[str, Any]]:
         """Reset the env and the automaton; the automaton reads the reset state's label."""
@@ -178,7 +178,7 @@ class TaskWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         """Step the env, then the automaton on the new state's label."""
         obs, env_reward, terminated, truncated, info = self.env.step(action)
-        letter = self._label(obs, info)
+        letter = self._label(obs, info, env_reward, terminated)
         if self._done:  # decided at reset (or stepped past the end): no more reward
             reward, done = 0.0, True
         else:

@@ -222,6 +222,7 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
     from ltlaux.envs.loading import env_catalogue
     from ltlaux.generation.generate import generate_auxiliary_tasks
     from ltlaux.generation.baselines import random_sequential_tasks
+    from ltlaux.generation.feasibility import graph_of
 
     env = cfg.make_env()
     own = env_catalogue(env)
@@ -235,13 +236,15 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
         catalogue, experience = own, None
         if own is None and (need_ours or "baseline2" in cfg.conditions):
             catalogue, experience = discover_objects(cfg, env, seed)
+        graph = graph_of(env, cfg.labeller_function(), experience)   # tasks the env can satisfy
         if need_ours:
-            kwargs: dict[str, Any] = dict(n=cfg.n_aux, seed=seed, encoder=encoder,
+            kwargs: dict[str, Any] = dict(n=cfg.n_aux, seed=seed, encoder=encoder, graph=graph,
                                           **_generation_kwargs(cfg, env, seed, encoder, experience))
             sets["taskexplore"] = [str(t) for t in generate_auxiliary_tasks(target, catalogue, **kwargs)]
         if "baseline2" in cfg.conditions:
             sets["random"] = [str(t) for t in
-                              random_sequential_tasks(catalogue, length, cfg.n_aux, seed=seed, exclude=[target])]
+                              random_sequential_tasks(catalogue, length, cfg.n_aux, seed=seed, exclude=[target],
+                                                      graph=graph)]
         out[seed] = sets
     return out
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
+from typing import Any
 from itertools import permutations
 
 import numpy as np
@@ -59,10 +60,15 @@ def random_sequential_tasks(
     *,
     exclude: Sequence[str | spot.formula] = (),
     max_trials: int | None = None,
+    graph: Any = None,
 ) -> list[AuxTask]:
     """The paper's Baseline 2: ``n`` distinct random sequences of ``length`` distinct objects.
 
-    ``exclude`` lists formulas (e.g. the target) that must not be returned.
+    ``exclude`` lists formulas (e.g. the target) that must not be returned. With ``graph``
+    (a :class:`~ltlaux.envs.graphs.TransitionGraph`) only sequences the env can satisfy are
+    drawn, objects that end episodes last (:mod:`ltlaux.generation.feasibility`), as for the
+    generated tasks they are compared with; when fewer than ``n`` exist the baseline returns
+    those, with one ``UserWarning``.
 
     >>> [str(t) for t in random_sequential_tasks(["a", "b", "c"], 2, 3, seed=1)]
     ['F(a & F b)', 'F(c & F b)', 'F(c & F a)']
@@ -79,10 +85,23 @@ def random_sequential_tasks(
         possible = sum(_fmt(sequence_formula(seq)) not in excluded for seq in permutations(names, length))
     elif possible - len(excluded) < n:
         possible -= len(excluded)
-    if possible < n:
+    if possible < n and graph is None:
         raise GenerationError(
             f"expected {n} distinct sequences of {length} of {len(names)} objects, got only {max(possible, 0)} possible"
         )
+    ending = frozenset() if graph is None else graph.terminal_propositions
+    if graph is not None:
+        from ltlaux.generation.feasibility import satisfiable
+
+        usable = [seq for seq in permutations(names, length)
+                  if not (set(seq[:-1]) & ending) and _fmt(sequence_formula(seq)) not in excluded
+                  and satisfiable(sequence_formula(seq), graph)] if math.perm(len(names), length) <= 50_000 else None
+        if usable is not None and len(usable) < n:
+            import warnings
+
+            warnings.warn(f"drew {len(usable)} of {n} random sequential tasks: only {len(usable)} sequences of "
+                          f"{length} objects are satisfiable in this env", UserWarning, stacklevel=2)
+            n = len(usable)
     rng = np.random.default_rng(seed)
     seen = set(excluded)
     tasks: list[AuxTask] = []
@@ -96,6 +115,11 @@ def random_sequential_tasks(
         if key in seen:
             continue
         seen.add(key)
+        if graph is not None:
+            from ltlaux.generation.feasibility import satisfiable
+
+            if set(picks[:-1]) & ending or not satisfiable(formula, graph):
+                continue
         tasks.append(AuxTask(formula=formula, trial=trial, method="random-sequential"))
     if len(tasks) < n:
         raise GenerationError(f"expected {n} distinct random sequences, got {len(tasks)} after {trial} trials")

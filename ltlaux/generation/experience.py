@@ -41,10 +41,15 @@ from typing import Any
 
 import numpy as np
 
+from ltlaux.envs.labelling import (
+    Labeller,
+    as_letter,
+    resolve_labeller,
+    takes_step_context,
+)
 from ltlaux.errors import ConfigError
-from ltlaux.envs.labelling import Labeller, as_letter, resolve_labeller
 
-__all__ = ["Experience", "explore", "successor_features", "DEFAULT_EXPLORE_STEPS", "DEFAULT_SR_GAMMA"]
+__all__ = ["DEFAULT_EXPLORE_STEPS", "DEFAULT_SR_GAMMA", "Experience", "explore", "successor_features"]
 
 DEFAULT_EXPLORE_STEPS = 10_000
 """Default exploration budget (environment steps) of the experience context."""
@@ -73,6 +78,10 @@ class Experience:
     counts: dict[tuple[int, int], dict[int, int]]
     steps: int
     episodes: int
+    #: transitions ``(s, a, s')`` on which the environment terminated the episode
+    ends: frozenset[tuple[int, int, int]] = frozenset()
+    #: the states the environment's resets started in
+    starts: tuple[int, ...] = ()
 
     @property
     def num_states(self) -> int:
@@ -91,6 +100,27 @@ class Experience:
     def tried(self) -> int:
         """Number of distinct (state, action) pairs tried."""
         return len(self.counts)
+
+    @property
+    def terminal_propositions(self) -> frozenset[str]:
+        """Propositions observed only on arriving where the environment ended the episode
+        (FrozenLake's holes and goal): a task can only end on them.
+
+        >>> from ltlaux.envs.labelling import frozen_lake_labeller
+        >>> from ltlaux.envs.loading import make_env
+        >>> sorted(explore(make_env("FrozenLake-v1"), 2_000, labeller=frozen_lake_labeller).terminal_propositions)
+        ['goal', 'hole']
+        """
+        ending = {s2 for (_, _, s2) in self.ends}
+        seen_elsewhere: set[str] = set()
+        for s in self.starts:
+            seen_elsewhere |= self.labels[s]
+        for (s, a), succ in self.counts.items():
+            for s2 in succ:
+                if (s, a, s2) not in self.ends:
+                    seen_elsewhere |= self.labels[s2]
+        at_end = frozenset().union(*(self.labels[s] for s in ending)) if ending else frozenset()
+        return frozenset(p for p in at_end if p not in seen_elsewhere)
 
 
 class _Stepper:
@@ -115,6 +145,7 @@ class _Stepper:
                 f"expected a Gymnasium environment or a homegrid World to explore, got {type(env).__name__}"
             )
         self.labeller = resolve_labeller(labeller)
+        self.four = takes_step_context(self.labeller)
         self.seed = seed
         self._resets = 0
 
@@ -124,14 +155,16 @@ class _Stepper:
             return self.cell, self.world.letters[int(self.world.label_id[self.cell])]
         obs, info = self.env.reset(seed=self.seed if self._resets == 0 else None)
         self._resets += 1
-        return _hashable(obs), as_letter(self.labeller(obs, info))
+        return _hashable(obs), as_letter(self.labeller(obs, info, 0.0, False) if self.four else self.labeller(obs, info))
 
-    def step(self, action: int) -> tuple[Hashable, frozenset[str], bool]:
+    def step(self, action: int) -> tuple[Hashable, frozenset[str], bool, bool]:
+        """``(observation key, letter, terminated, truncated)`` after ``action``."""
         if self.world is not None:
             self.cell = int(self.world.next_cell[self.cell, action])
-            return self.cell, self.world.letters[int(self.world.label_id[self.cell])], False
-        obs, _r, terminated, truncated, info = self.env.step(action)
-        return _hashable(obs), as_letter(self.labeller(obs, info)), bool(terminated or truncated)
+            return self.cell, self.world.letters[int(self.world.label_id[self.cell])], False, False
+        obs, reward, terminated, truncated, info = self.env.step(action)
+        letter = self.labeller(obs, info, reward, terminated) if self.four else self.labeller(obs, info)
+        return _hashable(obs), as_letter(letter), bool(terminated), bool(truncated)
 
 
 def _hashable(obs: Any) -> Hashable:
@@ -139,6 +172,8 @@ def _hashable(obs: Any) -> Hashable:
         return (obs.dtype.str, obs.shape, obs.tobytes())
     if isinstance(obs, (np.integer,)):
         return int(obs)
+    if isinstance(obs, dict):                      # Minigrid's {"image": ..., "direction": ..., "mission": ...}
+        return tuple(sorted((k, _hashable(v)) for k, v in obs.items()))
     try:
         hash(obs)
     except TypeError:
@@ -192,16 +227,17 @@ def explore(env: Any, steps: int = DEFAULT_EXPLORE_STEPS, *, seed: int = 0, hori
     rng = np.random.default_rng(seed)
     stepper = _Stepper(env, labeller, seed)
     A = stepper.num_actions
-    index: dict[Hashable, int] = {}
+    index: dict[tuple[Hashable, frozenset[str]], int] = {}
     observations: list[Hashable] = []
     labels: list[set[str]] = []
     untried: list[set[int]] = []
     counts: dict[tuple[int, int], dict[int, int]] = {}
 
     def state(obs: Hashable, letter: frozenset[str]) -> int:
-        s = index.get(obs)
+        key = (obs, letter)                    # a letter that depends on the step's outcome (a fall) is its own state
+        s = index.get(key)
         if s is None:
-            s = index[obs] = len(observations)
+            s = index[key] = len(observations)
             observations.append(obs)
             labels.append(set())
             untried.append(set(range(A)))
@@ -209,6 +245,8 @@ def explore(env: Any, steps: int = DEFAULT_EXPLORE_STEPS, *, seed: int = 0, hori
         return s
 
     s = state(*stepper.reset())
+    starts: set[int] = {s}
+    ends: set[tuple[int, int, int]] = set()
     episodes, t = 1, 0
     complete = False
     for _ in range(int(steps)):
@@ -220,17 +258,21 @@ def explore(env: Any, steps: int = DEFAULT_EXPLORE_STEPS, *, seed: int = 0, hori
             if a is None:
                 complete = not any(untried)
                 a = int(rng.integers(A))
-        obs, letter, ended = stepper.step(a)
+        obs, letter, terminated, truncated = stepper.step(a)
         s2 = state(obs, letter)
         untried[s].discard(a)
         succ = counts.setdefault((s, a), {})
         succ[s2] = succ.get(s2, 0) + 1
+        if terminated:
+            ends.add((s, a, s2))
         s, t = s2, t + 1
-        if ended or (horizon is not None and t >= horizon):
+        if terminated or truncated or (horizon is not None and t >= horizon):
             s = state(*stepper.reset())
+            starts.add(s)
             episodes, t = episodes + 1, 0
     return Experience(num_actions=A, observations=tuple(observations), labels=tuple(frozenset(x) for x in labels),
-                      counts=counts, steps=int(steps), episodes=episodes)
+                      counts=counts, steps=int(steps), episodes=episodes, ends=frozenset(ends),
+                      starts=tuple(sorted(starts)))
 
 
 def transition_matrix(exp: Experience):

@@ -73,6 +73,7 @@ from ltlaux.generation.template import TaskTemplate
 from ltlaux.generation.ucb import DEFAULT_C, first_new, ucb_ranking
 
 if TYPE_CHECKING:
+    from ltlaux.envs.graphs import TransitionGraph
     from ltlaux.generation.context import Context
 
 __all__ = ["generate_auxiliary_tasks"]
@@ -90,16 +91,19 @@ class _Slot:
     counts: np.ndarray = field(default_factory=lambda: np.zeros(0, dtype=np.int64))  # per catalogue object
     total: int = 0
     own: int = -1
+    fits: Callable[[int], bool] = lambda j: True   # may this object fill the slot (its role, :mod:`feasibility`)
 
 
-def _slots(template: TaskTemplate, min_candidates: int, include_own: bool) -> list[_Slot]:
+def _slots(template: TaskTemplate, min_candidates: int, include_own: bool,
+           fits: Callable[[str, int], bool] | None = None) -> list[_Slot]:
     cl = template.clusters
     sim = cl.similarity_matrix()
     out = []
     for s in template.slots:
         i = cl.index(s)
         c = cl.cluster_of(s)
-        members = [j for j in range(len(cl.names)) if int(cl.labels[j]) == c and (include_own or j != i)]
+        ok = (lambda j: True) if fits is None else (lambda j, s=s: fits(s, j))
+        members = [j for j in range(len(cl.names)) if int(cl.labels[j]) == c and (include_own or j != i) and ok(j)]
         members.sort(key=lambda j: (j != i, -sim[i, j], j))
         counts = np.zeros(len(cl.names), dtype=np.int64)
         total = 0
@@ -107,15 +111,17 @@ def _slots(template: TaskTemplate, min_candidates: int, include_own: bool) -> li
             counts[i], total = 1, 1  # the template is trial 0
         in_cluster = {j for j in range(len(cl.names)) if int(cl.labels[j]) == c}
         slot = _Slot(name=s, cluster=c, pool=members, in_cluster=in_cluster, sims=sim[i], counts=counts,
-                     total=total, own=i)
+                     total=total, own=i, fits=ok)
         _widen(slot, max(0, min_candidates - len(slot.pool)))
+        if not slot.pool:             # no object may take this slot (an avoided one): it keeps its own
+            slot.pool = [i]
         out.append(slot)
     return out
 
 
 def _outside(slot: _Slot) -> list[int]:
     taken = set(slot.pool) | {slot.own}
-    rest = [j for j in range(len(slot.sims)) if j not in taken]
+    rest = [j for j in range(len(slot.sims)) if j not in taken and slot.fits(j)]
     rest.sort(key=lambda j: (-slot.sims[j], j))
     return rest
 
@@ -136,6 +142,7 @@ def generate_auxiliary_tasks(
     *,
     context: "str | Context | None" = None,
     env: Any = None,
+    graph: TransitionGraph | None = None,
     source: str | DescriptionSource | Callable[[str], str] | None = None,
     k: int | None = None,
     clusters: ObjectClusters | None = None,
@@ -157,6 +164,12 @@ def generate_auxiliary_tasks(
     k-means, tie-breaking and the exploration of an experience context; ``include_own``, ``min_candidates`` and ``fallback`` are
     the choices described in the module docstring.
 
+    ``graph`` (a :class:`~ltlaux.envs.graphs.TransitionGraph`; by default the exact graph of
+    ``env`` when it exposes its dynamics) makes every task one the env can satisfy, and
+    keeps the objects that end episodes in the slots they can take
+    (:mod:`ltlaux.generation.feasibility`). When fewer than ``n`` such tasks exist the
+    generator returns those, with one ``UserWarning`` that says how many and why.
+
     >>> from types import SimpleNamespace as O
     >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> cat = [O(name="pot", zone="k", description="pot"), O(name="pan", zone="k", description="pan")]
@@ -177,7 +190,12 @@ def generate_auxiliary_tasks(
                                              seed=seed, clusters=clusters)
     target = template.formula
     names = template.clusters.names
-    slots = _slots(template, min_candidates, include_own)
+    if graph is None and env is not None:
+        from ltlaux.envs.graphs import exact_graph
+
+        graph = exact_graph(env)
+    check = _Check(graph, target, names)
+    slots = _slots(template, min_candidates, include_own, check.fits if graph is not None else None)
     if not fallback and any(set(s.pool) - s.in_cluster for s in slots):
         small = [s.name for s in slots if set(s.pool) - s.in_cluster]
         raise GenerationError(
@@ -190,7 +208,7 @@ def generate_auxiliary_tasks(
 
     def feasible() -> int:
         pools = [[names[j] for j in s.pool] for s in slots]
-        return count_distinct_tasks(build, template.slots, pools, target, n)
+        return count_distinct_tasks(build, template.slots, pools, target, n, keep=check.keep)
 
     possible = feasible()
     while possible < n:
@@ -200,6 +218,10 @@ def generate_auxiliary_tasks(
                 f"(fallback disabled)"
             )
         if sum(_widen(s, 1) for s in slots) == 0:
+            if graph is not None:
+                check.warn_fewer(n, possible)
+                n = possible
+                break
             raise GenerationError(
                 f"expected {n} distinct auxiliary tasks, got a template that admits only {possible} "
                 f"even with the whole catalogue of {len(names)} objects as candidates"
@@ -213,7 +235,7 @@ def generate_auxiliary_tasks(
 
     def new_task(picks: tuple[int, ...]) -> bool:
         formula = template.instantiate({s.name: names[j] for s, j in zip(slots, picks)})
-        if format_formula(formula) in seen:
+        if format_formula(formula) in seen or not check.keep(formula):
             return False
         found[picks] = formula
         return True
@@ -245,6 +267,52 @@ def generate_auxiliary_tasks(
         )
     return tasks
 
+
+
+class _Check:
+    """What the env allows of the generated tasks: roles of the slots, satisfiability (cached)."""
+
+    def __init__(self, graph: TransitionGraph | None, target: spot.formula, names: Sequence[str]) -> None:
+        self.graph = graph
+        self.names = list(names)
+        self.dropped: set[str] = set()
+        self.cache: dict[str, bool] = {}
+        if graph is None:
+            self.roles: dict[str, str] = {}
+            self.ending: frozenset[str] = frozenset()
+            return
+        from ltlaux.generation.feasibility import slot_roles
+
+        self.roles = slot_roles(target)
+        self.ending = graph.terminal_propositions
+
+    def fits(self, slot: str, j: int) -> bool:
+        from ltlaux.generation.feasibility import allowed
+
+        return allowed(self.roles.get(slot, "final"), slot in self.ending, self.names[j] in self.ending)
+
+    def keep(self, formula: spot.formula) -> bool:
+        if self.graph is None:
+            return True
+        key = format_formula(formula)
+        if key not in self.cache:
+            from ltlaux.generation.feasibility import satisfiable
+
+            self.cache[key] = satisfiable(formula, self.graph)
+            if not self.cache[key]:
+                self.dropped.add(key)
+        return self.cache[key]
+
+    def warn_fewer(self, n: int, possible: int) -> None:
+        import warnings
+
+        graph = self.graph
+        kind = "the env's dynamics" if graph is not None and graph.exact else "what the exploration saw"
+        why = [f"{len(self.dropped)} renamings no path satisfies ({kind})"]
+        if self.ending:
+            why.append(f"{', '.join(sorted(self.ending))} end episodes, so they only take final or avoided slots")
+        warnings.warn(f"generated {possible} of {n} auxiliary tasks: the template admits only {possible} tasks this "
+                      f"env can satisfy ({'; '.join(why)})", UserWarning, stacklevel=3)
 
 
 def _check_catalogue(catalogue: Any) -> None:

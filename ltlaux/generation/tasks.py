@@ -105,25 +105,32 @@ def count_distinct_tasks(
     target: spot.formula,
     limit: int,
     max_maps: int = 200_000,
+    keep: Callable[[spot.formula], bool] | None = None,
 ) -> int:
     """How many distinct formulas other than ``target`` injective choices from ``pools`` give, up to ``limit``.
 
     Different renamings can give one formula (``F a & F b`` under a<->b), so formulas,
-    not renamings, are counted. Stops after ``max_maps`` renamings, returning the count so far.
+    not renamings, are counted; with ``keep`` only those it accepts (the ones an env can
+    satisfy). Stops after ``max_maps`` renamings, returning the count so far.
 
     >>> f = automata.parse("F a & F b")
     >>> count_distinct_tasks(lambda m: automata.rename(f, m), ["a", "b"], [["a", "b"], ["a", "b"]], f, 10)
     0
     >>> count_distinct_tasks(lambda m: automata.rename(f, m), ["a", "b"], [["a", "c"], ["b", "a"]], f, 10)
     2
+    >>> count_distinct_tasks(lambda m: automata.rename(f, m), ["a", "b"], [["a", "c"], ["b", "a"]], f, 10,
+    ...                      keep=lambda g: "c" not in automata.propositions(g))
+    0
     """
     seen = {_fmt(target)}
     found = 0
     for i, objs in enumerate(_injective_maps(pools)):
         if found >= limit or i >= max_maps:
             break
-        key = _fmt(build(dict(zip(slots, objs))))
+        formula = build(dict(zip(slots, objs)))
+        key = _fmt(formula)
         if key not in seen:
             seen.add(key)
-            found += 1
+            if keep is None or keep(formula):
+                found += 1
     return found

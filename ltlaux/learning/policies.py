@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from ltlaux._check import check_int
-from ltlaux.envs.labelling import resolve_labeller
+from ltlaux.envs.labelling import label_step, resolve_labeller
 from ltlaux.errors import ConfigError
 from ltlaux.learning.states import TaskStates
 from ltlaux.learning.transitions import state_key_of
@@ -189,11 +189,12 @@ def evaluate(
     lengths = np.zeros(episodes, dtype=np.int64)
     for e in range(episodes):
         obs, info = env.reset(seed=seed) if e == 0 else env.reset()
-        q, _, done, accepted = advance_automaton(automaton, int(automaton.initial), label(obs, info))
+        q, _, done, accepted = advance_automaton(automaton, int(automaton.initial), label_step(label, obs, info))
         k, total = 0, 0.0
         while not done and k < limit:
-            obs, _, terminated, truncated, info = env.step(policy(obs, q))
-            q, reward, done, accepted = advance_automaton(automaton, q, label(obs, info))
+            obs, env_reward, terminated, truncated, info = env.step(policy(obs, q))
+            letter = label_step(label, obs, info, env_reward, terminated)
+            q, reward, done, accepted = advance_automaton(automaton, q, letter)
             total += gamma ** k * reward
             k += 1
             if terminated or truncated:

@@ -45,7 +45,7 @@ from typing import Any
 import numpy as np
 
 from ltlaux._moved import getattr_for
-from ltlaux.envs.labelling import as_letter, info_labeller, resolve_labeller
+from ltlaux.envs.labelling import as_letter, info_labeller, resolve_labeller, takes_step_context
 from ltlaux.errors import ConfigError
 from ltlaux.learning.counters import S_ACCEPTED, S_CELL, S_EP_STEP, S_EPISODE, S_UB
 from ltlaux.learning.evaluation import Evaluation, normalised
@@ -85,6 +85,7 @@ class StepSource:
             raise ConfigError(f"expected an env with Discrete actions, got action space {action_space!r}")
         self.env = env
         self.labeller = resolve_labeller(labeller)
+        self.four = takes_step_context(self.labeller)          # (obs, info, reward, terminated)
         self.own_labels = self.labeller is info_labeller     # the env's own labels (info["propositions"])
         self.seed = seed
         self.num_actions = int(action_space.n)
@@ -116,7 +117,8 @@ class StepSource:
         self.hashable_info = isinstance(info.get("propositions"), (tuple, frozenset, str, type(None)))
         self.obs = obs
         self.start = self.cells.add(obs)
-        self.start_letter = self._raw_column(self.labeller(obs, info))
+        self.start_letter = self._raw_column(self.labeller(obs, info, 0.0, False) if self.four
+                                             else self.labeller(obs, info))
 
     @classmethod
     def open(cls, env: Any, dfas: list[Any], labeller: Any, *, seed: int) -> StepSource:
@@ -198,9 +200,9 @@ class StepSource:
         """The state space's column of a letter (projected onto the tasks' propositions)."""
         return int(self.states.column(self._project(letter)))
 
-    def letter(self, obs: Any, info: Any) -> int:
-        """The column of the letter the labeller gives for ``(obs, info)``."""
-        raw = self.labeller(obs, info)
+    def letter(self, obs: Any, info: Any, reward: float = 0.0, terminated: bool = False) -> int:
+        """The column of the letter the labeller gives for ``(obs, info)`` (and the step's outcome)."""
+        raw = self.labeller(obs, info, reward, terminated) if self.four else self.labeller(obs, info)
         column = self.cache.get(raw)
         if column is None:
             column = self._cache_column(raw, raw)
@@ -238,6 +240,7 @@ class StepSource:
         horizon = int(cfg.horizon)
         env_step, labeller, cache = self.env.step, self.labeller, self.cache
         fast = labeller is info_labeller and self.hashable_info   # key the letter cache by info["propositions"]
+        four = self.four
         offset = self.cells.offset
         u0, u1 = uniforms[:, 0].tolist(), uniforms[:, 1].tolist()
         n = len(u0)
@@ -250,8 +253,9 @@ class StepSource:
         a = choose(obs, int(tr.state[S_CELL]), int(tr.state[S_UB]), u0[0], u1[0])
         try:
             for i in range(n):
-                obs, _, terminated, truncated, info = env_step(a)
-                raw = info.get("propositions") if fast else labeller(obs, info)
+                obs, reward, terminated, truncated, info = env_step(a)
+                raw = info.get("propositions") if fast else (labeller(obs, info, reward, terminated) if four
+                                                              else labeller(obs, info))
                 l = cache.get(raw)
                 if l is not None and offset is not None:      # the common case: nothing can grow
                     s2 = int(obs) - offset
@@ -376,9 +380,9 @@ class StepSource:
             rows = np.array([_row(self.cells.get(obs[t])) for t in idx.tolist()], dtype=np.int64)
             actions = tr.learner.greedy([obs[t] for t in idx.tolist()], rows, u[idx])
             for t, act in zip(idx.tolist(), actions.tolist()):
-                o, _, terminated, truncated, info = self.eval_envs[t].step(int(act))
+                o, r, terminated, truncated, info = self.eval_envs[t].step(int(act))
                 obs[t] = o
-                l = self.letter(o, info)
+                l = self.letter(o, info, r, terminated)
                 states = tr.bank
                 returns[t] += gamma ** (k - 1) * float(states.reward[u[t], l])
                 u[t] = int(states.delta[u[t], l])

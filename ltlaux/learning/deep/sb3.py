@@ -31,7 +31,7 @@ import numpy as np
 from ltlaux.learning.deep.features import CallableFeatures, Features, features_for
 from ltlaux.learning.states import TaskStates
 from ltlaux.errors import ConfigError
-from ltlaux.envs.labelling import resolve_labeller
+from ltlaux.envs.labelling import label_step, resolve_labeller
 
 try:
     from stable_baselines3.common.buffers import ReplayBuffer as _SB3ReplayBuffer
@@ -80,7 +80,7 @@ class CounterfactualEnv(gym.Wrapper):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         obs, info = self.env.reset(seed=seed, options=options)
-        letter = frozenset(self.labeller(obs, info))
+        letter = frozenset(label_step(self.labeller, obs, info))
         self.space.column(letter)
         self.u = int(self.space.start_states(letter)[self.task])
         if self.u >= self.space.num_states:
@@ -89,8 +89,8 @@ class CounterfactualEnv(gym.Wrapper):
         return self._obs(obs, self.u), info
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        obs, _, terminated, truncated, info = self.env.step(action)
-        col = self.space.column(frozenset(self.labeller(obs, info)))
+        obs, env_reward, terminated, truncated, info = self.env.step(action)
+        col = self.space.column(frozenset(label_step(self.labeller, obs, info, env_reward, terminated)))
         reward = float(self.space.reward[self.u, col])
         self.u = int(self.space.delta[self.u, col])
         self.t += 1

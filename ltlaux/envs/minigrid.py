@@ -1,0 +1,136 @@
+"""Minigrid through a labeller, with image observations and layouts that change every reset (extra ``minigrid``).
+
+- :func:`minigrid_labeller` reads the propositions from what the agent sees, Minigrid's
+  egocentric ``image`` (7 x 7 x 3: object, colour, state; the agent at the bottom middle,
+  what it carries drawn in its own cell), and from the step's outcome (a labeller of the
+  four-parameter form, :mod:`ltlaux.envs.labelling`):
+
+  - ``key``: the agent carries a key; ``door``: a door in view is open; ``goal``: the step
+    reached the goal (the episode ends with a positive reward);
+  - ``<colour>_<type>``: an object the agent carries or faces (``red_ball``, ``blue_key``).
+
+  Use it with any Minigrid env: ``--env MiniGrid-DoorKey-5x5-v0 --labeller
+  ltlaux.envs.labelling:minigrid_labeller``.
+- :class:`MinigridState` is a wrapper for the tabular learner: the observation becomes the
+  agent's position and direction, what it carries and the doors' states (a small integer
+  vector the tables can index), and ``info["propositions"]`` the same propositions read from
+  the env's own state (so the default labeller reads them).
+
+>>> import numpy as np
+>>> view = np.zeros((7, 7, 3), dtype=np.uint8); view[:, :, 0] = 1            # empty cells
+>>> view[3, 6] = (5, 4, 0); view[3, 5] = (4, 2, 0)                            # carrying a yellow key, facing an open blue door
+>>> sorted(minigrid_labeller({"image": view}, {}, 0.0, False))
+['blue_door', 'door', 'key', 'yellow_key']
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
+
+import numpy as np
+
+__all__ = ["MinigridState", "minigrid_labeller"]
+
+# Minigrid's encoding (minigrid.core.constants), copied so that labelling needs no import
+_OBJECTS = ("unseen", "empty", "wall", "floor", "door", "key", "ball", "box", "goal", "lava", "agent")
+_COLOURS = ("red", "green", "blue", "purple", "yellow", "grey")
+_CARRIABLE = {"key", "ball", "box"}
+_DOOR, _OPEN = _OBJECTS.index("door"), 0
+
+
+def _name(code: np.ndarray) -> str | None:
+    kind = _OBJECTS[int(code[0])] if int(code[0]) < len(_OBJECTS) else "unseen"
+    if kind in ("unseen", "empty", "wall", "floor", "agent"):
+        return None
+    colour = _COLOURS[int(code[1])] if int(code[1]) < len(_COLOURS) else "grey"
+    return f"{colour}_{kind}"
+
+
+def minigrid_labeller(obs: Any, info: Mapping[str, Any], reward: float, terminated: bool) -> frozenset[str]:
+    """The propositions of a Minigrid step from its egocentric image (see the module docstring).
+
+    >>> import numpy as np
+    >>> view = np.ones((7, 7, 3), dtype=np.uint8)
+    >>> sorted(minigrid_labeller({"image": view}, {}, 0.9, True)), minigrid_labeller(view, {}, 0.0, False)
+    (['goal'], frozenset())
+    """
+    image = np.asarray(obs["image"] if isinstance(obs, Mapping) else obs)
+    width = image.shape[0]
+    me, front = image[width // 2, image.shape[1] - 1], image[width // 2, image.shape[1] - 2]
+    out: set[str] = set()
+    carried = _name(me)
+    if carried is not None and carried.split("_", 1)[1] in _CARRIABLE:
+        out.add(carried)
+        if carried.endswith("_key"):
+            out.add("key")
+    faced = _name(front)
+    if faced is not None:
+        out.add(faced)
+    doors = image[:, :, 0] == _DOOR
+    if np.any(doors & (image[:, :, 2] == _OPEN)):
+        out.add("door")
+    if terminated and reward > 0:
+        out.add("goal")
+    return frozenset(out)
+
+
+class MinigridState:
+    """A Minigrid env seen through its state: ``(x, y, direction, carried object, carried colour,
+    door states...)`` as the observation, and its propositions in ``info["propositions"]``.
+
+    The propositions are :func:`minigrid_labeller`'s, read from the env itself: ``key``
+    (carrying a key), ``door`` (a door of the grid is open), ``goal`` (on the goal),
+    ``<colour>_<type>`` (carried or faced). Layouts still change every reset; the observation
+    does not say which layout it is (the tables see a partially observed world then).
+
+    >>> import gymnasium as gym, minigrid  # doctest: +SKIP
+    """
+
+    def __new__(cls, env: Any) -> Any:
+        import gymnasium as gym
+
+        class _MinigridState(gym.Wrapper):
+            __doc__ = cls.__doc__
+
+            def __init__(self, env: Any) -> None:
+                super().__init__(env)
+                u = env.unwrapped
+                self.observation_space = gym.spaces.MultiDiscrete([u.width, u.height, 4, len(_OBJECTS), len(_COLOURS),
+                                                                   3, 3, 3])
+
+            def _state(self) -> tuple[np.ndarray, frozenset[str]]:
+                u = self.env.unwrapped
+                x, y = (int(v) for v in u.agent_pos)
+                carrying = u.carrying
+                carried = (_OBJECTS.index(carrying.type), _COLOURS.index(carrying.color)) if carrying else (1, 0)
+                doors = [o for o in u.grid.grid if o is not None and o.type == "door"][:3]
+                states = [0 if d.is_open else 2 if d.is_locked else 1 for d in doors] + [1] * (3 - len(doors))
+                props = set()
+                if carrying is not None:
+                    props.add(f"{carrying.color}_{carrying.type}")
+                    if carrying.type == "key":
+                        props.add("key")
+                if any(d.is_open for d in doors):
+                    props.add("door")
+                here = u.grid.get(x, y)
+                if here is not None and here.type == "goal":
+                    props.add("goal")
+                fx, fy = (int(v) for v in u.front_pos)
+                faced = u.grid.get(fx, fy) if 0 <= fx < u.width and 0 <= fy < u.height else None
+                if faced is not None and faced.type not in ("wall", "floor"):
+                    props.add(f"{faced.color}_{faced.type}")
+                obs = np.array([x, y, int(u.agent_dir), *carried, *states], dtype=np.int64)
+                return obs, frozenset(props)
+
+            def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:
+                _, info = self.env.reset(seed=seed, options=options)
+                obs, props = self._state()
+                return obs, {**info, "propositions": tuple(sorted(props))}
+
+            def step(self, action: Any) -> Any:
+                _, reward, terminated, truncated, info = self.env.step(action)
+                obs, props = self._state()
+                return obs, reward, terminated, truncated, {**info, "propositions": tuple(sorted(props))}
+
+        return _MinigridState(env)
