@@ -612,3 +612,18 @@ def homegrid_wall_maps(draw, max_width: int = 8, max_height: int = 6, max_object
     text = "\n".join("".join(r) for r in rows) + "\n"
     expected = {"width": width, "height": height, "start": start, "blocked": blocked, "labels": labels}
     return text, "\n".join(parts), expected
+
+
+# --- transition graphs (ltlaux.envs.graphs, ltlaux.generation.feasibility) ---------------
+
+
+@st.composite
+def feasibility_graphs(draw, props: tuple[str, ...] = AUTOMATA_PROPS, max_states: int = 6):
+    """A small transition graph: letters over ``props``, edges some of which end the
+    episode, one or more starts; returned as ``(letters, edges, starts)``."""
+    n = draw(st.integers(1, max_states))
+    letters = [draw(automata_letters(props)) for _ in range(n)]
+    pairs = st.tuples(st.integers(0, n - 1), st.integers(0, n - 1), st.booleans())
+    edges = draw(st.lists(pairs, max_size=3 * n))
+    starts = draw(st.lists(st.integers(0, n - 1), min_size=1, max_size=2))
+    return letters, edges, starts

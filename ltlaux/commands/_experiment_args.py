@@ -28,8 +28,14 @@ def add_env_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
                    help="a keyword for gymnasium.make with --env, e.g. is_slippery=false (parsed; repeatable)")
     p.add_argument("--labeller", default=None, metavar="MODULE:FUNCTION",
-                   help="labelling function (obs, info) -> frozenset of propositions (default info['propositions']; "
-                        "imported in every worker)")
+                   help="labelling function (obs, info) or (obs, info, reward, terminated) -> frozenset of "
+                        "propositions (default info['propositions']; imported in every worker)")
+    p.add_argument("--wrapper", dest="wrappers", action="append", default=[], metavar="MODULE:CALLABLE",
+                   help="wrap the --env env, env -> env, in order (repeatable; e.g. "
+                        "ltlaux.envs.minigrid:MinigridState for the tabular learner on Minigrid)")
+    p.add_argument("--no-task-check", dest="check_tasks", action="store_false",
+                   help="generate auxiliary tasks without checking that the env can satisfy them (an ablation; "
+                        "docs/generation.md)")
 
 
 def check_arguments(args: argparse.Namespace) -> None:
@@ -63,10 +69,14 @@ def check_arguments(args: argparse.Namespace) -> None:
                               f"objects), got none for --env {env_id}")
     elif getattr(args, "env_arg", None):
         raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
-    if getattr(args, "labeller", None) is not None:
-        from ltlaux.envs.loading import load_labeller
+    elif getattr(args, "wrappers", None):
+        raise ConfigError(f"expected --env ENV_ID with --wrapper, got --wrapper {args.wrappers[0]} alone")
+    from ltlaux.envs.loading import load_labeller
 
+    if getattr(args, "labeller", None) is not None:
         load_labeller(args.labeller)                     # fails here, not in every worker
+    for wrapper in getattr(args, "wrappers", None) or []:
+        load_labeller(wrapper, "--wrapper")
     if args.dask:
         _check_scheduler(args.dask)
     check_output_dir(args.out, "--out")

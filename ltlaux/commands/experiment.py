@@ -95,6 +95,10 @@ def config_from_args(args: argparse.Namespace) -> Any:
         changes["env_args"] = list(args.env_arg)
     if getattr(args, "labeller", None) is not None:
         changes["labeller"] = args.labeller
+    if getattr(args, "wrappers", None):
+        changes["wrappers"] = list(args.wrappers)
+    if getattr(args, "check_tasks", True) is False:
+        changes["check_tasks"] = False
     if getattr(args, "learner", "tabular") == "deep":
         from ltlaux.experiments.config import DEEP_BUDGET
 

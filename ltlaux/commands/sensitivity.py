@@ -39,6 +39,10 @@ def grid_from_args(args: argparse.Namespace) -> Any:
         changes.update(env_id=env_id, env_args=list(args.env_arg))
     if getattr(args, "labeller", None) is not None:
         changes["labeller"] = args.labeller
+    if getattr(args, "wrappers", None):
+        changes["wrappers"] = list(args.wrappers)
+    if getattr(args, "check_tasks", True) is False:
+        changes["check_tasks"] = False
     if args.context is None:
         args.context = "experience" if env_id is not None else "descriptions"
     base = PaperConfig(n_aux=args.n_aux, conditions=conditions, learner=args.learner).with_changes(**changes)

@@ -84,7 +84,12 @@ def register(subparsers: Any) -> None:
     p.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
                    help="a keyword for gymnasium.make with --env, e.g. is_slippery=false (parsed; repeatable)")
     p.add_argument("--labeller", default=None, metavar="MODULE:FUNCTION",
-                   help="labelling function (obs, info) -> frozenset of propositions (default info['propositions'])")
+                   help="labelling function (obs, info) or (obs, info, reward, terminated) -> frozenset of "
+                        "propositions (default info['propositions'])")
+    p.add_argument("--wrapper", dest="wrappers", action="append", default=[], metavar="MODULE:CALLABLE",
+                   help="wrap the --env env, env -> env, in order (repeatable; e.g. ltlaux.envs.minigrid:MinigridState)")
+    p.add_argument("--no-task-check", dest="check_tasks", action="store_false",
+                   help="generated (--aux-from-generate, --aux-random) tasks unchecked against the env (an ablation)")
     p.add_argument("--map", dest="map_path", default=None, help="map file (default: the paper's house)")
     p.add_argument("--objects", dest="objects_path", default=None, help="objects TOML file")
     p.add_argument("--checkpoint", default=None, metavar="PATH",
@@ -152,13 +157,16 @@ def _env(args: argparse.Namespace) -> Any:
     if args.env_id is None:
         if getattr(args, "env_arg", None):
             raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
+        if getattr(args, "wrappers", None):
+            raise ConfigError(f"expected --env ENV_ID with --wrapper, got --wrapper {args.wrappers[0]} alone")
         # the house's episodes are --horizon long (the learner's horizon rules, not make's default 500)
         return homegrid.make(map_path=args.map_path, objects_path=args.objects_path, max_episode_steps=None)
     if args.map_path is not None or args.objects_path is not None:
         raise ConfigError("expected either --env or --map/--objects, got both")
     from ltlaux.envs.loading import make_env, parse_env_arg
 
-    return make_env(args.env_id, [parse_env_arg(a) for a in getattr(args, "env_arg", None) or []])
+    return make_env(args.env_id, [parse_env_arg(a) for a in getattr(args, "env_arg", None) or []],
+                    wrappers=getattr(args, "wrappers", None) or [])
 
 
 def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[Any, list[Any]]:
@@ -182,7 +190,7 @@ def _tasks(args: argparse.Namespace, env: Any, labeller: Any = None) -> tuple[An
         catalogue, experience = discover_catalogue(env, target, steps, seed=args.seed or 0, labeller=labeller)
         context = ExperienceContext(experience=experience, labeller=labeller)
     graph = None
-    if args.aux_from_generate or args.aux_random:
+    if (args.aux_from_generate or args.aux_random) and getattr(args, "check_tasks", True):
         from ltlaux.generation.feasibility import graph_of
 
         graph = graph_of(env, labeller, experience)   # only tasks the env can satisfy

@@ -8,7 +8,9 @@
 - :class:`NoisyXY`: ``(x, y)`` observations with Gaussian noise, a ``Box`` the tabular
   learner cannot index;
 - :class:`Opaque`: an environment seen only through ``reset`` and ``step`` (no dynamics
-  as arrays, as with a robot or a simulator).
+  as arrays, as with a robot or a simulator);
+- :class:`TwoStarts`: a corridor whose reset starts at one of two cells carrying
+  different labels, drawn per episode: a task can depend on the start label.
 
 >>> w = line_world(3)
 >>> w.next_cell.tolist(), w.label_id.tolist(), w.letters
@@ -30,7 +32,7 @@ from ltlaux._check import check_int
 from ltlaux.envs.arrays import ArrayWorld
 from ltlaux.errors import ConfigError
 
-__all__ = ["NoisyXY", "Opaque", "kitchen", "kitchen_map", "line_world"]
+__all__ = ["NoisyXY", "Opaque", "TwoStarts", "kitchen", "kitchen_map", "line_world"]
 
 
 def line_world(n: int, start_label: str | None = None) -> ArrayWorld:
@@ -158,3 +160,42 @@ class Opaque(gym.Env):
 
     def step(self, action: Any) -> tuple[Any, float, bool, bool, dict[str, Any]]:
         return self._inner.step(action)
+
+
+class TwoStarts(gym.Env):
+    """A corridor of ``n`` cells (actions 0 left, 1 right) whose reset starts at cell ``n // 2 - 1``
+    (labelled ``red``) or ``n // 2 + 1`` (``blue``), drawn from the env's generator each episode;
+    the ends are ``left`` (cell 0) and ``right`` (cell ``n - 1``). The observation is the cell,
+    the propositions are in ``info["propositions"]``; nothing ends an episode but a time limit.
+
+    With the task ``(red & F right) | (blue & F left)`` the way to go from the middle cell
+    depends on where the episode started, which only the automaton state remembers.
+
+    >>> env = TwoStarts(7)
+    >>> sorted({env.reset(seed=s)[1]["propositions"] for s in range(6)})
+    [('blue',), ('red',)]
+    >>> env.reset(seed=0)[0], [env.step(1)[4]["propositions"] for _ in range(4)]
+    (2, [(), ('blue',), (), ('right',)])
+    """
+
+    metadata: dict[str, Any] = {"render_modes": []}
+
+    def __init__(self, n: int = 7) -> None:
+        check_int("n", n, 5)
+        self.n = int(n)
+        self.observation_space = gym.spaces.Discrete(self.n)
+        self.action_space = gym.spaces.Discrete(2)
+        self.cell = self.n // 2
+
+    def _labels(self) -> tuple[str, ...]:
+        names = {0: "left", self.n - 1: "right", self.n // 2 - 1: "red", self.n // 2 + 1: "blue"}
+        return (names[self.cell],) if self.cell in names else ()
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> tuple[int, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.cell = self.n // 2 + (1 if self.np_random.random() < 0.5 else -1)
+        return self.cell, {"propositions": self._labels()}
+
+    def step(self, action: Any) -> tuple[int, float, bool, bool, dict[str, Any]]:
+        self.cell = min(self.n - 1, max(0, self.cell + (1 if int(action) == 1 else -1)))
+        return self.cell, 0.0, False, False, {"propositions": self._labels()}

@@ -36,7 +36,12 @@ class TransitionGraph:
       ``s`` and ``ends`` whether entering them there ends the episode (the env terminates);
     - ``starts``: the states a reset can give;
     - ``exact``: the env's own dynamics (``True``) or what an exploration saw;
-    - ``source``: ``"arrays"``, ``"P"`` or ``"exploration"``.
+    - ``source``: ``"arrays"``, ``"P"`` or ``"exploration"``;
+    - ``states``: the env state (cell, ``P``'s state, observation) of each node, when known.
+
+    An edge exists when some action leads there with positive probability: the graph says
+    what *some* path can do, so a slippery FrozenLake has the same graph as the deterministic
+    one (a slip lands where another action goes).
 
     >>> g = TransitionGraph.from_edges([frozenset(), frozenset({"goal"})], [(0, 1, True), (0, 0, False)], [0])
     >>> g.successors(0), g.terminal_propositions
@@ -50,10 +55,12 @@ class TransitionGraph:
     starts: tuple[int, ...]
     exact: bool = True
     source: str = "arrays"
+    states: tuple[Any, ...] = ()
 
     @classmethod
     def from_edges(cls, letters: Sequence[frozenset[str]], edges: Sequence[tuple[int, int, bool]],
-                   starts: Sequence[int], *, exact: bool = True, source: str = "arrays") -> TransitionGraph:
+                   starts: Sequence[int], *, exact: bool = True, source: str = "arrays",
+                   states: Sequence[Any] = ()) -> TransitionGraph:
         """A graph from ``(s, s', ends)`` triples (duplicates merged; an edge that both can
         and cannot end is kept twice).
 
@@ -68,8 +75,8 @@ class TransitionGraph:
         ptr = np.cumsum(counts)
         succ = np.array([t for _, t, _ in unique], dtype=np.int64)
         ends = np.array([e for _, _, e in unique], dtype=bool)
-        return cls(tuple(frozenset(x) for x in letters), ptr, succ, ends, tuple(sorted(set(int(s) for s in starts))),
-                   exact, source)
+        return cls(tuple(frozenset(x) for x in letters), ptr, succ, ends, tuple(sorted({int(s) for s in starts})),
+                   exact, source, tuple(states))
 
     @property
     def num_states(self) -> int:
@@ -121,7 +128,8 @@ def exact_graph(env: Any, labeller: Any = None) -> TransitionGraph | None:
         label_id = np.asarray(world.label_id)
         letters = [frozenset(world.letters[int(i)]) for i in label_id]
         edges = [(s, int(t), False) for s in range(next_cell.shape[0]) for t in next_cell[s]]
-        return TransitionGraph.from_edges(letters, edges, [int(world.start)], source="arrays")
+        return TransitionGraph.from_edges(letters, edges, [int(world.start)], source="arrays",
+                                          states=range(next_cell.shape[0]))
     table = getattr(base, "P", None)
     if not isinstance(table, dict) or not table:
         return None
@@ -154,4 +162,4 @@ def exact_graph(env: Any, labeller: Any = None) -> TransitionGraph | None:
                 if prob > 0:
                     arrival = as_letter(label_step(label, int(t), {}, float(reward), bool(terminated)))
                     edges.append((here, node(int(t), arrival), bool(terminated)))
-    return TransitionGraph.from_edges(letters, edges, starts, source="P")
+    return TransitionGraph.from_edges(letters, edges, starts, source="P", states=[s for s, _ in nodes])

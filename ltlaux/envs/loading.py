@@ -88,8 +88,15 @@ def parse_env_arg(text: str) -> tuple[str, Any]:
     return key, value
 
 
-def make_env(env_id: str, kwargs: Mapping[str, Any] | Iterable[tuple[str, Any]] = ()) -> Any:
-    """``gymnasium.make(env_id, **kwargs)``, with homegrid's environments registered first.
+def make_env(env_id: str, kwargs: Mapping[str, Any] | Iterable[tuple[str, Any]] = (), *,
+             wrappers: Iterable[str | Any] = ()) -> Any:
+    """``gymnasium.make(env_id, **kwargs)``, with homegrid's environments registered first,
+    then each of ``wrappers`` (callables ``env -> env`` or their ``"module:callable"`` names,
+    :func:`load_labeller`'s form) applied in order. An id ``module:EnvId`` imports ``module``
+    first (Gymnasium's form, e.g. ``minigrid:MiniGrid-DoorKey-5x5-v0``).
+
+    >>> type(make_env("FrozenLake-v1", wrappers=["gymnasium.wrappers:RecordEpisodeStatistics"])).__name__
+    'RecordEpisodeStatistics'
 
     >>> make_env("NoSuchEnv-v0")
     Traceback (most recent call last):
@@ -106,11 +113,17 @@ def make_env(env_id: str, kwargs: Mapping[str, Any] | Iterable[tuple[str, Any]] 
 
     arguments = dict(kwargs)
     try:
-        return gymnasium.make(env_id, **arguments)
+        env = gymnasium.make(env_id, **arguments)
     except gymnasium.error.Error as exc:
         raise ConfigError(f"expected a registered Gymnasium environment, got {env_id!r} ({type(exc).__name__})") from None
+    except ModuleNotFoundError as exc:
+        raise ConfigError(f"expected an importable module in {env_id!r}, got {type(exc).__name__}: {exc}") from None
     except TypeError as exc:
         raise ConfigError(f"expected keywords that {env_id} takes, got {arguments!r} (TypeError: {exc})") from None
+    for wrapper in wrappers:
+        wrap = load_labeller(wrapper, "--wrapper") if isinstance(wrapper, str) else wrapper
+        env = wrap(env)
+    return env
 
 
 def observed_catalogue(propositions: Iterable[str]) -> Any:

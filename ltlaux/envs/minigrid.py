@@ -9,12 +9,14 @@
     reached the goal (the episode ends with a positive reward);
   - ``<colour>_<type>``: an object the agent carries or faces (``red_ball``, ``blue_key``).
 
-  Use it with any Minigrid env: ``--env MiniGrid-DoorKey-5x5-v0 --labeller
-  ltlaux.envs.labelling:minigrid_labeller``.
+  Use it with any Minigrid env: ``--env minigrid:MiniGrid-DoorKey-5x5-v0 --labeller
+  ltlaux.envs.minigrid:minigrid_labeller --learner deep`` (``minigrid:`` imports the package,
+  which registers the envs).
 - :class:`MinigridState` is a wrapper for the tabular learner: the observation becomes the
-  agent's position and direction, what it carries and the doors' states (a small integer
-  vector the tables can index), and ``info["propositions"]`` the same propositions read from
-  the env's own state (so the default labeller reads them).
+  agent's position and direction, what it carries and where the doors, keys and goal are
+  (a small integer vector the tables can index), and ``info["propositions"]`` the same
+  propositions read from the env's own state (so the default labeller reads them):
+  ``--wrapper ltlaux.envs.minigrid:MinigridState``.
 
 >>> import numpy as np
 >>> view = np.zeros((7, 7, 3), dtype=np.uint8); view[:, :, 0] = 1            # empty cells
@@ -76,15 +78,23 @@ def minigrid_labeller(obs: Any, info: Mapping[str, Any], reward: float, terminat
 
 
 class MinigridState:
-    """A Minigrid env seen through its state: ``(x, y, direction, carried object, carried colour,
-    door states...)`` as the observation, and its propositions in ``info["propositions"]``.
+    """A Minigrid env seen through its state, for the tabular learner: a small integer vector
+    as the observation and the propositions in ``info["propositions"]``.
 
-    The propositions are :func:`minigrid_labeller`'s, read from the env itself: ``key``
-    (carrying a key), ``door`` (a door of the grid is open), ``goal`` (on the goal),
-    ``<colour>_<type>`` (carried or faced). Layouts still change every reset; the observation
-    does not say which layout it is (the tables see a partially observed world then).
+    The observation is ``(x, y, direction, carried type, carried colour)``, then ``(x, y,
+    state)`` of the first three doors (state 0 open, 1 closed, 2 locked; ``(0, 0, 1)`` when
+    absent), ``(x, y)`` of the first two keys, balls or boxes on the floor (``(0, 0)`` when
+    carried or absent) and ``(x, y)`` of the goal: the layout, which changes every reset,
+    is part of the state, so that the tables see a Markov world. The propositions are
+    :func:`minigrid_labeller`'s, read from the env itself: ``key`` (carrying a key), ``door``
+    (a door of the grid is open), ``goal`` (on the goal), ``<colour>_<type>`` (carried or
+    faced).
 
-    >>> import gymnasium as gym, minigrid  # doctest: +SKIP
+    >>> from ltlaux.envs.loading import make_env
+    >>> env = MinigridState(make_env("minigrid:MiniGrid-DoorKey-5x5-v0"))
+    >>> obs, info = env.reset(seed=0)
+    >>> obs.tolist(), info["propositions"], env.observation_space.contains(obs)
+    ([1, 3, 2, 1, 0, 2, 1, 2, 0, 0, 1, 0, 0, 1, 1, 2, 0, 0, 3, 3], (), True)
     """
 
     def __new__(cls, env: Any) -> Any:
@@ -96,22 +106,39 @@ class MinigridState:
             def __init__(self, env: Any) -> None:
                 super().__init__(env)
                 u = env.unwrapped
-                self.observation_space = gym.spaces.MultiDiscrete([u.width, u.height, 4, len(_OBJECTS), len(_COLOURS),
-                                                                   3, 3, 3])
+                w, h = u.width, u.height
+                self.observation_space = gym.spaces.MultiDiscrete(
+                    [w, h, 4, len(_OBJECTS), len(_COLOURS)] + [w, h, 3] * 3 + [w, h] * 2 + [w, h])
 
             def _state(self) -> tuple[np.ndarray, frozenset[str]]:
                 u = self.env.unwrapped
                 x, y = (int(v) for v in u.agent_pos)
                 carrying = u.carrying
-                carried = (_OBJECTS.index(carrying.type), _COLOURS.index(carrying.color)) if carrying else (1, 0)
-                doors = [o for o in u.grid.grid if o is not None and o.type == "door"][:3]
-                states = [0 if d.is_open else 2 if d.is_locked else 1 for d in doors] + [1] * (3 - len(doors))
+                carried = [_OBJECTS.index(carrying.type), _COLOURS.index(carrying.color)] if carrying else [1, 0]
+                doors: list[int] = []
+                things: list[int] = []
+                goal = [0, 0]
+                any_open = False
+                for i, o in enumerate(u.grid.grid):
+                    if o is None:
+                        continue
+                    ox, oy = i % u.width, i // u.width
+                    if o.type == "door":
+                        any_open = any_open or o.is_open
+                        if len(doors) < 9:
+                            doors += [ox, oy, 0 if o.is_open else 2 if o.is_locked else 1]
+                    elif o.type in _CARRIABLE and len(things) < 4:
+                        things += [ox, oy]
+                    elif o.type == "goal":
+                        goal = [ox, oy]
+                doors += [0, 0, 1] * ((9 - len(doors)) // 3)
+                things += [0, 0] * ((4 - len(things)) // 2)
                 props = set()
                 if carrying is not None:
                     props.add(f"{carrying.color}_{carrying.type}")
                     if carrying.type == "key":
                         props.add("key")
-                if any(d.is_open for d in doors):
+                if any_open:
                     props.add("door")
                 here = u.grid.get(x, y)
                 if here is not None and here.type == "goal":
@@ -120,7 +147,7 @@ class MinigridState:
                 faced = u.grid.get(fx, fy) if 0 <= fx < u.width and 0 <= fy < u.height else None
                 if faced is not None and faced.type not in ("wall", "floor"):
                     props.add(f"{faced.color}_{faced.type}")
-                obs = np.array([x, y, int(u.agent_dir), *carried, *states], dtype=np.int64)
+                obs = np.array([x, y, int(u.agent_dir), *carried, *doors, *things, *goal], dtype=np.int64)
                 return obs, frozenset(props)
 
             def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None) -> Any:

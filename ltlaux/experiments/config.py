@@ -112,6 +112,13 @@ class PaperConfig:
         labeller: ``"module:function"``, the labelling function of the runs
             (:mod:`ltlaux.envs.labelling`; default ``info["propositions"]``); a labeller means the
             step route. Kept as text, so that every worker imports it itself.
+        wrappers: ``"module:callable"`` names of wrappers applied to the ``env_id``'s env in
+            order, ``wrapper(env) -> env`` (:func:`ltlaux.envs.loading.make_env`), e.g.
+            ``"ltlaux.envs.minigrid:MinigridState"`` for the tabular learner on Minigrid.
+        check_tasks: generate only auxiliary tasks the env can satisfy, with its
+            episode-ending objects where they can still be satisfied
+            (:mod:`ltlaux.generation.feasibility`; both generated conditions and the random
+            sequential baseline); ``False`` is the unchecked family (an ablation).
 
     Build one with keywords of both levels through :meth:`with_changes`:
 
@@ -142,6 +149,8 @@ class PaperConfig:
     env_id: str | None = None
     env_args: tuple[tuple[str, Any], ...] = ()
     labeller: str | None = None
+    wrappers: tuple[str, ...] = ()
+    check_tasks: bool = True
 
     def __post_init__(self) -> None:
         if self.learner not in ("tabular", "deep"):
@@ -153,6 +162,12 @@ class PaperConfig:
                 raise ConfigError("expected either env_id or a house (map_path, objects_path, scale), got both")
         elif self.env_args:
             raise ConfigError(f"expected env_id with env_args, got env_args {dict(self.env_args)!r} alone")
+        elif self.wrappers:
+            raise ConfigError(f"expected env_id with wrappers, got wrappers {list(self.wrappers)!r} alone")
+        if not isinstance(self.wrappers, tuple) or not all(isinstance(w, str) for w in self.wrappers):
+            raise ConfigError(f"expected wrappers a tuple of 'module:callable' names, got {self.wrappers!r}")
+        if not isinstance(self.check_tasks, bool):
+            raise ConfigError(f"expected check_tasks a bool, got {self.check_tasks!r}")
         check_int("seeds", self.seeds, 1)
         check_int("scale", self.scale, 1)
         if not isinstance(self.train, TrainConfig):
@@ -229,6 +244,8 @@ class PaperConfig:
             changes["conditions"] = tuple(changes["conditions"])
         if "env_args" in changes:
             changes["env_args"] = _env_args(changes["env_args"])
+        if "wrappers" in changes:
+            changes["wrappers"] = tuple(changes["wrappers"])
         base = self.train.replace(**train) if train else self.train
         return replace(self, train=base, **changes)
 
@@ -247,6 +264,7 @@ class PaperConfig:
             overrides.setdefault(condition, {})[name] = value
         d["overrides"] = overrides
         d["env_args"] = dict(self.env_args)
+        d["wrappers"] = list(self.wrappers)
         return d
 
     @classmethod
@@ -270,6 +288,8 @@ class PaperConfig:
             data["conditions"] = tuple(data["conditions"])
         if "env_args" in data:
             data["env_args"] = _env_args(data["env_args"] or {})
+        if "wrappers" in data:
+            data["wrappers"] = tuple(data["wrappers"] or ())
         known = {f.name for f in dataclasses.fields(cls)}
         return cls(**{k: v for k, v in data.items() if k in known}, train=PAPER_TRAIN.replace(**train),
                    overrides=triples)
@@ -286,7 +306,7 @@ class PaperConfig:
         if self.env_id is not None:
             from ltlaux.envs.loading import make_env
 
-            return make_env(self.env_id, self.env_args)
+            return make_env(self.env_id, self.env_args, wrappers=self.wrappers)
         import homegrid
 
         horizon = self.train.horizon if horizon is None else horizon

@@ -236,7 +236,7 @@ def auxiliary_sets(cfg: PaperConfig, encoder: Any = None) -> dict[int, dict[str,
         catalogue, experience = own, None
         if own is None and (need_ours or "baseline2" in cfg.conditions):
             catalogue, experience = discover_objects(cfg, env, seed)
-        graph = graph_of(env, cfg.labeller_function(), experience)   # tasks the env can satisfy
+        graph = graph_of(env, cfg.labeller_function(), experience) if cfg.check_tasks else None
         if need_ours:
             kwargs: dict[str, Any] = dict(n=cfg.n_aux, seed=seed, encoder=encoder, graph=graph,
                                           **_generation_kwargs(cfg, env, seed, encoder, experience))

@@ -247,6 +247,7 @@ def explore(env: Any, steps: int = DEFAULT_EXPLORE_STEPS, *, seed: int = 0, hori
     s = state(*stepper.reset())
     starts: set[int] = {s}
     ends: set[tuple[int, int, int]] = set()
+    parked: set[int] = set()   # entered only where the episode ends: no action can be tried there
     episodes, t = 1, 0
     complete = False
     for _ in range(int(steps)):
@@ -265,6 +266,12 @@ def explore(env: Any, steps: int = DEFAULT_EXPLORE_STEPS, *, seed: int = 0, hori
         succ[s2] = succ.get(s2, 0) + 1
         if terminated:
             ends.add((s, a, s2))
+            if untried[s2] == set(range(A)) and s2 not in starts:
+                untried[s2].clear()          # never a target of the search: it would end the episode each time
+                parked.add(s2)
+        elif s2 in parked:                   # also entered alive: its actions can be tried after all
+            parked.discard(s2)
+            untried[s2] = set(range(A))
         s, t = s2, t + 1
         if terminated or truncated or (horizon is not None and t >= horizon):
             s = state(*stepper.reset())

@@ -57,7 +57,7 @@ def explored_graph(experience: Any) -> TransitionGraph:
     """
     edges = [(s, s2, (s, a, s2) in experience.ends) for (s, a), succ in experience.counts.items() for s2 in succ]
     return TransitionGraph.from_edges(experience.labels, edges, experience.starts or (0,), exact=False,
-                                      source="exploration")
+                                      source="exploration", states=experience.observations)
 
 
 def graph_of(env: Any, labeller: Any = None, experience: Any = None) -> TransitionGraph | None:

@@ -308,11 +308,15 @@ class _Check:
 
         graph = self.graph
         kind = "the env's dynamics" if graph is not None and graph.exact else "what the exploration saw"
-        why = [f"{len(self.dropped)} renamings no path satisfies ({kind})"]
+        why = [f"{len(self.names)} objects"]
+        if self.dropped:
+            why.append(f"{len(self.dropped)} renaming{'s' if len(self.dropped) != 1 else ''} no path of {kind} "
+                       "satisfies")
         if self.ending:
             why.append(f"{', '.join(sorted(self.ending))} end episodes, so they only take final or avoided slots")
-        warnings.warn(f"generated {possible} of {n} auxiliary tasks: the template admits only {possible} tasks this "
-                      f"env can satisfy ({'; '.join(why)})", UserWarning, stacklevel=3)
+        warnings.warn(f"generated {possible} of {n} auxiliary tasks: the template admits only {possible} "
+                      f"task{'s' if possible != 1 else ''} this env can satisfy ({'; '.join(why)})",
+                      UserWarning, stacklevel=3)
 
 
 def _check_catalogue(catalogue: Any) -> None:
