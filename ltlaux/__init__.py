@@ -30,6 +30,7 @@ from ltlaux.generation.baselines import random_sequential_tasks, random_swap_tas
 from ltlaux.envs.labelling import Labeller, info_labeller
 from ltlaux.learning import (
     EarlyAcceptanceWarning,
+    NeverSatisfiedWarning,
     LearningCurves,
     Policy,
     PolicyBank,
@@ -54,6 +55,7 @@ __all__ = [
     "DEFAULT_C",
     "DescriptionSource",
     "EarlyAcceptanceWarning",
+    "NeverSatisfiedWarning",
     "EmbeddingCache",
     "Encoder",
     "EncoderError",

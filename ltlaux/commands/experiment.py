@@ -13,6 +13,7 @@ from typing import Any
 
 from ltlaux._moved import getattr_for
 from ltlaux.commands._experiment_args import add_env_arguments, check_arguments, parse_values
+from ltlaux.commands.worlds import add_worlds_parser
 from ltlaux.commands._io import int_at_least, print_json, quiet_libraries
 from ltlaux.commands.sensitivity import add_sensitivity_parser
 
@@ -194,6 +195,7 @@ def register(subparsers: Any) -> None:
     paper.set_defaults(func=_run)
 
     add_sensitivity_parser(sub)
+    add_worlds_parser(sub)
 
 
 #: The shared checks and the sensitivity sub-command have modules of their own (``ltlaux/_moved.py``).

@@ -226,6 +226,40 @@ def settings_text(cfg: PaperConfig) -> str:
     return text
 
 
+def never_satisfied_note(results: PaperResults) -> str | None:
+    """One line when, in some seeds of a condition whose behaviour follows the target
+    (ours, baseline 2, target alone: epsilon-greedy on it), no training episode satisfied the
+    target: its reward was never seen, nothing was learned for it. Says what to try.
+
+    >>> from ltlaux.experiments.examples import toy_results
+    >>> never_satisfied_note(toy_results()) is None
+    True
+    >>> r = toy_results()
+    >>> for run in r.runs:
+    ...     run.accepted_episodes = 0
+    >>> print(never_satisfied_note(r))  # doctest: +NORMALIZE_WHITESPACE
+    no training episode satisfied the target in 2 of 2 seeds of ours, 2 of 2 of baseline 2, 2 of 2 of target alone
+    (2,000 steps each): the target's reward was never seen, so nothing was learned for it; try more steps
+    (--steps) or an optimistic start (--q-init 0.05: epsilon-greedy exploration then tries untried actions
+    first; docs/claims.md)
+    """
+    names = {"ours": "ours", "baseline2": "baseline 2", "single": "target alone"}
+    parts = []
+    for condition, label in names.items():
+        runs = [r for r in results.runs if r.condition == condition]
+        never = sum(1 for r in runs if r.accepted_episodes == 0)
+        if never:
+            parts.append(f"{never} of {len(runs)}" + (" seeds" if not parts else "") + f" of {label}")
+    if not parts:
+        return None
+    cfg = results.config
+    hint = ("more steps (--steps) or a larger --epsilon" if cfg.learner == "deep" else
+            "more steps (--steps) or an optimistic start (--q-init 0.05: epsilon-greedy exploration then tries "
+            "untried actions first; docs/claims.md)")
+    return (f"no training episode satisfied the target in {', '.join(parts)} ({cfg.train.steps:,} steps each): the "
+            f"target's reward was never seen, so nothing was learned for it; try {hint}")
+
+
 def format_summary(results: PaperResults) -> str:
     """The summary table and the claims, as printed by ``ltlaux experiment paper``.
 
@@ -292,6 +326,10 @@ def format_summary(results: PaperResults) -> str:
                      f"{_share_text(row['coverage_last'])}, {row['episodes_median']:,.0f} episodes, "
                      f"{_share_text(row['zone_share_all'])} of all visits in the target's zone")
     lines.append("")
+    note = never_satisfied_note(results)
+    if note is not None:
+        lines.append(f"Warning: {note}.")
+        lines.append("")
     lines.append("Claims of the paper (one-sided tests both ways at alpha = 0.05, on AUC and final values; "
                  "verdicts: holds, reversed, not significant, not learned):")
     lines.append(format_claims(check_claims(results.by_condition())))
@@ -363,8 +401,12 @@ def format_markdown(results: PaperResults) -> str:
     lines.append("")
     lines.append("Mean over seeds [95% t interval over seeds, clipped to [0, 1]]; AUC is the mean over the learning curve.")
     lines.append("")
+    note = never_satisfied_note(results)
+    if note is not None:
+        lines.append(f"**Warning**: {note}.")
+        lines.append("")
     lines.extend(claims_markdown(check_claims(results.by_condition())).splitlines())
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["format_aux_breakdown", "write_aux_tasks_csv", "claims_markdown", "settings_text", "finite_json", "write_outputs", "format_summary", "format_markdown", "write_curves_csv", "heatmap_panels"]
+__all__ = ["never_satisfied_note", "format_aux_breakdown", "write_aux_tasks_csv", "claims_markdown", "settings_text", "finite_json", "write_outputs", "format_summary", "format_markdown", "write_curves_csv", "heatmap_panels"]

@@ -40,7 +40,7 @@ from ltlaux.learning.tabular.bank import PolicyBank, build_bank
 from ltlaux.learning.tabular.rollouts import greedy_evaluation
 from ltlaux.learning.tasks import DfaLike, EarlyAcceptanceWarning, RewardMachineLike, early_acceptance
 from ltlaux.learning.train import resume, train
-from ltlaux.learning.trainer import Trainer
+from ltlaux.learning.trainer import NeverSatisfiedWarning, Trainer
 
 __all__ = [
     "BEHAVIOURS",
@@ -48,6 +48,7 @@ __all__ = [
     "DeepConfig",
     "DfaLike",
     "EarlyAcceptanceWarning",
+    "NeverSatisfiedWarning",
     "Evaluation",
     "FORMAT_VERSION",
     "Learner",

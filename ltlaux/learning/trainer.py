@@ -51,7 +51,29 @@ from ltlaux.learning.results import LearningCurves, TrainingRun
 from ltlaux.learning.sources import world_fingerprint
 from ltlaux.learning.states import TaskStates
 
-__all__ = ["Progress", "Trainer"]
+__all__ = ["NeverSatisfiedWarning", "Progress", "Trainer"]
+
+
+class NeverSatisfiedWarning(UserWarning):
+    """No training episode satisfied the target: its reward was never seen, so nothing was
+    learned for it (all its values are still the initial ones).
+
+    Emitted once at the end of :meth:`Trainer.run` (so by :func:`ltlaux.learning.train`) when
+    the behaviour follows the target (``epsilon-greedy`` or ``random``) and not one finished
+    episode satisfied it. The message says what to try: more steps, and for the tabular
+    learner an optimistic ``q_init`` (which sends epsilon-greedy exploration to untried
+    actions, docs/claims.md); for the deep one a larger ``epsilon``.
+
+    >>> import warnings
+    >>> from ltlaux.learning import TrainConfig, train
+    >>> from ltlaux.envs.examples import line_world
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     _ = train(line_world(40), "F goal", config=TrainConfig(steps=300, horizon=30), seed=0)
+    >>> [str(w.message) for w in caught if w.category is NeverSatisfiedWarning]  # doctest: +NORMALIZE_WHITESPACE
+    ['no training episode satisfied the target in 300 steps (10 episodes), so its reward was never seen and
+      nothing was learned for it; try more steps (--steps) or an optimistic q_init (e.g. --q-init 0.05)']
+    """
 
 Progress = Callable[[int], None]
 
@@ -262,7 +284,23 @@ class Trainer:
         seconds = time.perf_counter() - began
         if self.stepper is not None and self.step > 0:
             self._warn_without_propositions()
+        self._warn_never_satisfied()
         return self.result(seconds)
+
+    def _warn_never_satisfied(self) -> None:
+        """:class:`NeverSatisfiedWarning` when the behaviour followed the target and no finished
+        episode satisfied it (a target decided by the start, or a rotation, is not warned about)."""
+        if self.step == 0 or self.accepted_episodes > 0 or self.behaviour.rotate:
+            return
+        if int(self.bank.task_start[0]) >= self.bank.num_states:
+            return
+        import warnings
+
+        hint = ("more steps (--steps) or a larger epsilon (--epsilon)" if self.learner.name == "deep"
+                else "more steps (--steps) or an optimistic q_init (e.g. --q-init 0.05)")
+        warnings.warn(f"no training episode satisfied the target in {self.step:,} steps ({self.episodes:,} episodes), "
+                      f"so its reward was never seen and nothing was learned for it; try {hint}",
+                      NeverSatisfiedWarning, stacklevel=4)
 
     def _warn_without_propositions(self) -> None:
         """Warn when the default labeller found no ``info["propositions"]`` at any step: every label was empty."""
