@@ -11,15 +11,17 @@ tasks do, "claim (c)") on
   each with its 6-step task drawn by the context benchmark's fixed rule
   (``benchmarks/context.py``, written before any measurement);
 
-over q_init in {0, 0.05, 0.2, 1} and a step budget *per reachable cell* (the paper's
+over q_init in {0, 0.001, 0.01, 0.05, 0.2} and a step budget *per reachable cell* (the paper's
 400,000 steps for 458 cells is ~873 per cell; the sweep tries 1, 2 and 4 times that,
 rounded to 100,000 steps), 5 seeds each, ε 0.1, α 0.5, γ 0.95, horizon 1,000, 20 aux
-tasks from descriptions. For every setting it reports in how many seeds the target was
+tasks from the hybrid context (``--context``; the context's exploration of 10,000 steps
+per seed comes on top of the budget). For every setting it reports in how many seeds the target was
 learned (greedy success at the end), in how many no training episode ever satisfied it,
 and claim (c)'s verdict on AUC and final aux success.
 
-    python benchmarks/defaults.py [--houses builtin,annex] [--scales 1,2,3] [--q-init 0,0.05,0.2,1]
-                                  [--budgets 1,2,4] [--seeds 5] [--jobs 2] [--out defaults.json] [--json]
+    python benchmarks/defaults.py [--houses builtin,annex] [--scales 1,2,3] [--q-init 0,0.001,0.01,0.05,0.2]
+                                  [--budgets 1,2,4] [--context hybrid] [--seeds 5] [--jobs 2] [--out defaults.json]
+                                  [--json]
 
 Results are written to ``--out`` after every house (a crash keeps the houses done).
 """
@@ -28,7 +30,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 import os
 import sys
 import time
@@ -64,10 +65,11 @@ def house_task(name: str) -> str:
     return str(sequence_formula(zone_tasks(house)["six"]))
 
 
-def base_config(name: str, scale: int) -> PaperConfig:
+def base_config(name: str, scale: int, context: str) -> PaperConfig:
     paths = {} if name == "builtin" else {"map_path": str(SUITE / name / "map.txt"),
                                           "objects_path": str(SUITE / name / "objects.toml")}
-    return PaperConfig(task=house_task(name), conditions=("ours", "baseline2"), scale=scale, **paths)
+    return PaperConfig(task=house_task(name), conditions=("ours", "baseline2"), scale=scale, context=context,
+                       **paths)
 
 
 def reachable_cells(cfg: PaperConfig) -> int:
@@ -81,11 +83,12 @@ def budget(cells: int, multiple: float) -> int:
 
 
 def measure_house(name: str, scale: int, q_inits: list[float], multiples: list[float], seeds: int,
-                  jobs: int) -> dict[str, Any]:
-    base = base_config(name, scale)
+                  jobs: int, context: str) -> dict[str, Any]:
+    base = base_config(name, scale, context)
     cells = reachable_cells(base)
     steps = sorted({budget(cells, m) for m in multiples})
-    grid = SensitivityGrid(steps=tuple(steps), q_init=tuple(q_inits), seeds=seeds, base=base, scale=(scale,))
+    grid = SensitivityGrid(steps=tuple(steps), q_init=tuple(q_inits), seeds=seeds, base=base, scale=(scale,),
+                           context=(context,))
     t0 = time.perf_counter()
     grouped, seconds = sweep_runs(grid, n_jobs=jobs, backend="joblib" if jobs > 1 else "serial", progress=True)
     rows = []
@@ -138,8 +141,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     p.add_argument("--houses", default="builtin,annex,flat,school")
     p.add_argument("--scales", default="1,2,3", help="scales of the built-in house (the suite: --suite-scales)")
     p.add_argument("--suite-scales", default="1,2")
-    p.add_argument("--q-init", default="0,0.05,0.2,1")
+    p.add_argument("--q-init", default="0,0.001,0.01,0.05,0.2")
     p.add_argument("--budgets", default="1,2,4", help="multiples of the paper's steps per reachable cell")
+    p.add_argument("--context", default="hybrid", help="generation context of every run (default hybrid)")
     p.add_argument("--seeds", type=int, default=5)
     p.add_argument("--jobs", type=int, default=2)
     p.add_argument("--out", default=None, help="write the JSON here after every house")
@@ -147,13 +151,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     args = p.parse_args(argv)
     q_inits = [float(x) for x in args.q_init.split(",")]
     multiples = [float(x) for x in args.budgets.split(",")]
-    results: dict[str, Any] = {"q_init": q_inits, "budgets": multiples, "seeds": args.seeds,
+    results: dict[str, Any] = {"q_init": q_inits, "budgets": multiples, "seeds": args.seeds, "context": args.context,
                                "steps_per_cell": PAPER_STEPS_PER_CELL, "houses": []}
     t0 = time.perf_counter()
     for name in args.houses.split(","):
         scales = args.scales if name == "builtin" else args.suite_scales
         for scale in (int(s) for s in scales.split(",")):
-            h = measure_house(name, scale, q_inits, multiples, args.seeds, args.jobs)
+            h = measure_house(name, scale, q_inits, multiples, args.seeds, args.jobs, args.context)
             results["houses"].append(h)
             print(f"  {name} x{scale}: {h['cells']} cells, {h['runs']:.0f} runs in {h['seconds']} s", file=sys.stderr)
             results["seconds"] = round(time.perf_counter() - t0, 1)

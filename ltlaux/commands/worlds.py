@@ -101,7 +101,12 @@ def _run_worlds(args: argparse.Namespace) -> int:
 
 
 def add_worlds_parser(sub: Any) -> None:
-    """Add ``worlds`` under ``ltlaux experiment``."""
+    """Add ``worlds`` under ``ltlaux experiment``.
+
+    >>> sub = argparse.ArgumentParser().add_subparsers()
+    >>> add_worlds_parser(sub); sub.choices["worlds"].parse_args([]).seeds
+    5
+    """
     p = sub.add_parser("worlds", help="the paper's experiment on every world the project runs (one table)")
     p.add_argument("--worlds", default=None, help="comma-separated worlds (default all: house, annex, flat, school, "
                                                     "office, craft, frozenlake, frozenlake-slippery, cliffwalking, "

@@ -54,7 +54,12 @@ _TOY = "ltlaux.envs.toy_text:"
 
 def world_configs(craft_map: str | None = None, seeds: int = 5) -> dict[str, PaperConfig]:
     """The experiment of every world (``craft`` only with ``craft_map``, reward_machines'
-    ``envs/grids/maps/map_1.txt``)."""
+    ``envs/grids/maps/map_1.txt``).
+
+    >>> cfgs = world_configs("map_1.txt", seeds=3)
+    >>> cfgs["craft"].env_id, cfgs["craft"].seeds, cfgs["annex"].map_path.endswith("suite/annex/map.txt")
+    ('CraftWorld-v0', 3, True)
+    """
     from ltlaux.envs.craft_tasks import CRAFT_FORMULAS
     from ltlaux.envs.office_tasks import OFFICE_FORMULAS
 
@@ -92,7 +97,12 @@ def world_configs(craft_map: str | None = None, seeds: int = 5) -> dict[str, Pap
 
 @dataclass
 class WorldResult:
-    """One world's experiment: its results, or why it was skipped."""
+    """One world's experiment: its results (:class:`~ltlaux.experiments.records.PaperResults`),
+    or why it was skipped; the generator's warnings ("generated 2 of 20 ...").
+
+    >>> WorldResult("craft", PaperConfig(seeds=1), skipped="needs a map").results is None
+    True
+    """
 
     name: str
     config: PaperConfig

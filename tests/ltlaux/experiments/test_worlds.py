@@ -2,16 +2,13 @@
 
 from __future__ import annotations
 
-import json
-import warnings
 
 import pytest
 
 import automata
 from ltlaux.cli import main
 from ltlaux.envs.loading import env_catalogue
-from ltlaux.experiments.config import PaperConfig
-from ltlaux.experiments.worlds import SUITE_TASKS, WORLDS, WorldResult, run_worlds, world_configs, worlds_markdown
+from ltlaux.experiments.worlds import SUITE_TASKS, WORLDS, run_worlds, world_configs, worlds_markdown
 from tests.strictjson import strict_loads
 
 

@@ -10,7 +10,6 @@ state at the first reset would reach the wrong end in half the episodes.
 from __future__ import annotations
 
 import gymnasium as gym
-import numpy as np
 import pytest
 
 import ltlaux
