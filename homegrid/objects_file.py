@@ -41,6 +41,9 @@ from homegrid.grid import BOM
 __all__ = ["Entry", "ObjectsFile", "OBJECT_KEYS", "parse_catalogue", "parse_objects_file"]
 
 _IDENT = re.compile(r"[a-z][a-z0-9_]*\Z")
+#: Lowercase words a formula reads as constants or operators, never as an object (``F(bed & F true)``
+#: is ``F bed``): refused as object names.
+RESERVED_NAMES = ("false", "true", "xor")
 _LETTER = re.compile(r"[A-Za-z]\Z")
 _KEY = re.compile(r"""\s*("[^"]*"|'[^']*'|[A-Za-z0-9_-]+)\s*=\s*""")
 _HEADER = re.compile(r"\s*(\[\[?)\s*([A-Za-z0-9_.\"' -]+?)\s*\]\]?")
@@ -206,6 +209,10 @@ def _entry(obj: Any, index: int, zones: tuple[str, ...], where: dict[tuple[Any, 
     if not _IDENT.match(name):
         at = _where(where, "object", index, "name", source=source)
         raise CatalogueError(f"expected a name that is a lowercase identifier, got {name!r} at {at}")
+    if name in RESERVED_NAMES:
+        at = _where(where, "object", index, "name", source=source)
+        raise CatalogueError(f"expected a name that formulas read as an object (not {', '.join(RESERVED_NAMES)}), "
+                             f"got {name!r} at {at}")
     if not letterless and not _LETTER.match(letter):
         at = _where(where, "object", index, "letter", source=source)
         raise CatalogueError(f"expected a letter (one of A-Z, a-z), got {letter!r} at {at}")

@@ -8,7 +8,8 @@ Each layer owns the base of its own errors, so that imports only point from
 - ``homegrid.HomeGridError`` (maps, catalogues): ``MapError(ValueError)``,
   ``CatalogueError(ValueError)``;
 - ``ltlaux.LtlauxError`` (the method): ``ConfigError(ValueError)``,
-  ``CheckpointError``, ``EncoderError``, ``GenerationError(ValueError)``.
+  ``CheckpointError``, ``EncoderError``, ``GenerationError(ValueError)``, ``EnvError``
+  (the user's environment or labeller failed while a run used it).
 
 ``USER_ERRORS`` is the tuple the command line turns into a one-line message and
 exit code 2.
@@ -81,6 +82,18 @@ class GenerationError(LtlauxError, ValueError):
     """
 
 
+class EnvError(LtlauxError):
+    """The user's environment or labeller failed during a run: it raised, or returned
+    something no letter can be made of. The message names the source and the step.
+
+    >>> from ltlaux.envs.labelling import label_step
+    >>> label_step(lambda obs, info: 3, 7, {})
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.EnvError: expected the labeller <lambda> to return a frozenset of proposition names, got int 3 at observation 7
+    """
+
+
 USER_ERRORS: tuple[type[BaseException], ...] = (AutomataError, HomeGridError, LtlauxError)
 
 __all__ = [
@@ -89,5 +102,6 @@ __all__ = [
     "CheckpointError",
     "EncoderError",
     "GenerationError",
+    "EnvError",
     "USER_ERRORS",
 ]

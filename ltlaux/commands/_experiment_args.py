@@ -71,6 +71,9 @@ def check_arguments(args: argparse.Namespace) -> None:
         raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
     elif getattr(args, "wrappers", None):
         raise ConfigError(f"expected --env ENV_ID with --wrapper, got --wrapper {args.wrappers[0]} alone")
+    elif getattr(args, "labeller", None):
+        raise ConfigError(f"expected --env ENV_ID with --labeller (a house labels its own steps), got "
+                          f"--labeller {args.labeller} alone")
     from ltlaux.envs.loading import load_labeller
 
     if getattr(args, "labeller", None) is not None:

@@ -159,6 +159,9 @@ def _env(args: argparse.Namespace) -> Any:
             raise ConfigError(f"expected --env ENV_ID with --env-arg, got --env-arg {args.env_arg[0]} alone")
         if getattr(args, "wrappers", None):
             raise ConfigError(f"expected --env ENV_ID with --wrapper, got --wrapper {args.wrappers[0]} alone")
+        if getattr(args, "labeller", None):
+            raise ConfigError(f"expected --env ENV_ID with --labeller (the house labels its own steps), got "
+                              f"--labeller {args.labeller} alone")
         # the house's episodes are --horizon long (the learner's horizon rules, not make's default 500)
         return homegrid.make(map_path=args.map_path, objects_path=args.objects_path, max_episode_steps=None)
     if args.map_path is not None or args.objects_path is not None:

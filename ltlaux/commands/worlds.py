@@ -68,7 +68,11 @@ def _run_worlds(args: argparse.Namespace) -> int:
     from ltlaux._atomic import atomic_write
     from ltlaux.experiments.worlds import run_worlds, worlds_markdown
 
+    from ltlaux._check import check_int
+
     names = _names(args.worlds)
+    check_int("--seeds", args.seeds, 1)
+    check_int("--jobs", args.jobs, 1)
     out = check_output_dir(args.out, "--out")
     if args.craft_map is not None and not Path(args.craft_map).is_file():
         from ltlaux.errors import ConfigError

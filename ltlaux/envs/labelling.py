@@ -11,6 +11,12 @@ fall or a penalty can be a proposition (CliffWalking's fall: reward -100, back t
 start). After a reset it gets ``reward=0.0, terminated=False``; :func:`label_step`
 calls a labeller of either form.
 
+What a labeller returns is checked in one place, :func:`check_letter` (every route calls
+it through :func:`label_step`, or on the first sight of an output): a ``frozenset`` of
+proposition names, or any iterable of strings (converted once; a single string is one
+name). Anything else, or an exception from the labeller, is an
+:class:`~ltlaux.errors.EnvError` naming the labeller, the observation and what it gave.
+
 >>> sorted(info_labeller(17, {"propositions": ("fridge", "stove")}))
 ['fridge', 'stove']
 >>> info_labeller(0, {})
@@ -26,9 +32,9 @@ from __future__ import annotations
 from collections.abc import Iterable, Mapping, Sequence
 from typing import Any, Protocol, runtime_checkable
 
-from ltlaux.errors import ConfigError
+from ltlaux.errors import ConfigError, EnvError
 
-__all__ = ["Labeller", "as_letter", "frozen_lake_8x8_labeller", "frozen_lake_labeller", "grid_labeller", "info_labeller",
+__all__ = ["Labeller", "as_letter", "call_labeller", "check_letter", "describe", "frozen_lake_8x8_labeller", "frozen_lake_labeller", "grid_labeller", "info_labeller",
            "label_step", "resolve_labeller", "takes_step_context"]
 
 
@@ -82,7 +88,34 @@ def resolve_labeller(labeller: Labeller | None) -> Labeller:
             "expected a labeller (a callable (obs, info) -> frozenset of propositions) or None, "
             f"got {type(labeller).__name__}"
         )
+    _check_signature(labeller)
     return labeller
+
+
+def _check_signature(labeller: Any) -> None:
+    """A labeller takes ``(obs, info)`` or ``(obs, info, reward, terminated)``: refuse one that cannot.
+
+    >>> _check_signature(lambda obs: frozenset())
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected a labeller taking (obs, info) or (obs, info, reward, terminated), got <lambda>(obs)
+    """
+    import inspect
+
+    try:
+        signature = inspect.signature(labeller)
+    except (TypeError, ValueError):
+        return
+    params = list(signature.parameters.values())
+    if any(p.kind == p.VAR_POSITIONAL for p in params):
+        return
+    positional = [p for p in params if p.kind in (p.POSITIONAL_ONLY, p.POSITIONAL_OR_KEYWORD)]
+    required = [p for p in positional if p.default is p.empty]
+    keyword_only = [p for p in params if p.kind == p.KEYWORD_ONLY and p.default is p.empty]
+    fits = any(len(required) <= n <= len(positional) for n in (2, 4)) and not keyword_only
+    if not fits:
+        raise ConfigError(f"expected a labeller taking (obs, info) or (obs, info, reward, terminated), got "
+                          f"{_name(labeller)}{signature}")
 
 
 def takes_step_context(labeller: Any) -> bool:
@@ -104,17 +137,79 @@ def takes_step_context(labeller: Any) -> bool:
     return len(positional) >= 4 or any(p.kind == p.VAR_POSITIONAL for p in params)
 
 
+def describe(value: Any, limit: int = 60) -> str:
+    """``"<type> <repr>"`` of a value, the repr cut at ``limit`` characters (for messages).
+
+    >>> describe({1, 2}), describe(None), describe("x" * 100)[:12]
+    ('set {1, 2}', 'NoneType None', "str 'xxxxxxx")
+    """
+    text = repr(value)
+    if len(text) > limit:
+        text = text[:limit - 3] + "..."
+    return f"{type(value).__name__} {text}"
+
+
+def _name(labeller: Any) -> str:
+    return getattr(labeller, "__qualname__", None) or getattr(labeller, "__name__", None) or type(labeller).__name__
+
+
+def check_letter(raw: Any, labeller: Any, obs: Any) -> frozenset[str]:
+    """The letter of what ``labeller`` returned for ``obs``: the one check of a labeller's output.
+
+    >>> sorted(check_letter(["b", "a"], info_labeller, 0)), check_letter("goal", info_labeller, 15)
+    (['a', 'b'], frozenset({'goal'}))
+    >>> check_letter({1, 2}, info_labeller, 4)
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.EnvError: expected the labeller info_labeller to return a frozenset of proposition names, got set {1, 2} at observation 4
+    """
+    if isinstance(raw, frozenset) and all(isinstance(p, str) for p in raw):
+        return raw
+    if isinstance(raw, str):
+        return frozenset((raw,))
+    bad = raw is None or isinstance(raw, (bytes, bytearray, Mapping)) or not isinstance(raw, Iterable)
+    if not bad:
+        items = list(raw)
+        bad = not all(isinstance(p, str) for p in items)
+        if not bad:
+            return frozenset(items)
+    raise EnvError(f"expected the labeller {_name(labeller)} to return a frozenset of proposition names, got "
+                   f"{describe(raw)} at observation {describe(obs, 40).split(' ', 1)[1]}")
+
+
+def call_labeller(labeller: Any, four: bool, obs: Any, info: Mapping[str, Any], reward: float = 0.0,
+                  terminated: bool = False) -> Any:
+    """``labeller``'s raw output (of either form: ``four`` parameters or two); an exception
+    it raises becomes an :class:`~ltlaux.errors.EnvError` naming it and the observation.
+
+    >>> def broken(obs, info):
+    ...     raise KeyError("colour")
+    >>> call_labeller(broken, False, 3, {})
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.EnvError: the labeller broken raised KeyError: 'colour' at observation 3
+    """
+    try:
+        return labeller(obs, info, reward, terminated) if four else labeller(obs, info)
+    except EnvError:
+        raise
+    except Exception as exc:  # noqa: BLE001 - any error of user code, reported in one line
+        where = describe(obs, 40).split(" ", 1)[1]
+        raise EnvError(f"the labeller {_name(labeller)} raised {type(exc).__name__}: {exc} at observation {where}") \
+            from exc
+
+
 def label_step(labeller: Any, obs: Any, info: Mapping[str, Any], reward: float = 0.0,
-               terminated: bool = False) -> Any:
-    """Call a labeller of either form (see the module docstring) on one step's outcome.
+               terminated: bool = False) -> frozenset[str]:
+    """Call a labeller of either form (see the module docstring) on one step's outcome, and
+    check what it returned (:func:`check_letter`).
 
     >>> fall = lambda obs, info, reward, terminated: frozenset({"fall"} if reward <= -100 else ())
     >>> label_step(fall, 36, {}, -100.0, False), label_step(info_labeller, 0, {"propositions": ("a",)}, -1.0)
     (frozenset({'fall'}), frozenset({'a'}))
     """
-    if takes_step_context(labeller):
-        return labeller(obs, info, reward, terminated)
-    return labeller(obs, info)
+    raw = call_labeller(labeller, takes_step_context(labeller), obs, info, reward, terminated)
+    return check_letter(raw, labeller, obs)
 
 
 def grid_labeller(desc: Sequence[str], names: Mapping[str, str]) -> Labeller:

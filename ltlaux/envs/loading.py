@@ -120,6 +120,9 @@ def make_env(env_id: str, kwargs: Mapping[str, Any] | Iterable[tuple[str, Any]] 
         raise ConfigError(f"expected an importable module in {env_id!r}, got {type(exc).__name__}: {exc}") from None
     except TypeError as exc:
         raise ConfigError(f"expected keywords that {env_id} takes, got {arguments!r} (TypeError: {exc})") from None
+    except Exception as exc:  # noqa: BLE001 - the env's own constructor refused its arguments: one line
+        what = f"arguments {arguments!r}" if arguments else "no arguments"
+        raise ConfigError(f"expected {env_id} to be made with {what}, got {type(exc).__name__}: {exc}") from None
     for wrapper in wrappers:
         wrap = load_labeller(wrapper, "--wrapper") if isinstance(wrapper, str) else wrapper
         env = wrap(env)
@@ -132,13 +135,32 @@ def observed_catalogue(propositions: Iterable[str]) -> Any:
     An object's description is its name with spaces for underscores: there is nothing
     else to say about it. Objects are sorted by name.
 
+    A proposition a formula cannot name as written (not a lowercase identifier, or one of
+    ``true``, ``false``, ``xor``: ``F(bed & F true)`` is ``F bed``) is left out, with one
+    ``UserWarning`` naming it: an aux task built on it would mean something else.
+
     >>> cat = observed_catalogue({"goal", "hole", "coffee_machine"})
     >>> cat.names, cat["coffee_machine"].description, cat["goal"].zone
     (('coffee_machine', 'goal', 'hole'), 'coffee machine', '')
+    >>> import warnings
+    >>> with warnings.catch_warnings(record=True) as w:
+    ...     warnings.simplefilter("always")
+    ...     observed_catalogue({"goal", "true", "Lava"}).names, str(w[0].message)
+    (('goal',), "left out of the objects: 'Lava', 'true' (a formula cannot name them as written: lowercase identifiers, not true, false or xor)")
     """
-    from homegrid import Catalogue, ObjectSpec
+    import re
 
-    return Catalogue([ObjectSpec(p, "", "", p.replace("_", " ")) for p in sorted(set(propositions))])
+    from homegrid import Catalogue, ObjectSpec
+    from homegrid.objects_file import RESERVED_NAMES
+
+    names = sorted(set(propositions))
+    bad = [p for p in names if not re.fullmatch(r"[a-z][a-z0-9_]*", p) or p in RESERVED_NAMES]
+    if bad:
+        import warnings
+
+        warnings.warn(f"left out of the objects: {', '.join(map(repr, bad))} (a formula cannot name them as written: "
+                      "lowercase identifiers, not true, false or xor)", UserWarning, stacklevel=2)
+    return Catalogue([ObjectSpec(p, "", "", p.replace("_", " ")) for p in names if p not in bad])
 
 
 def env_catalogue(env: Any) -> Any | None:

@@ -44,10 +44,13 @@ import numpy as np
 from ltlaux.envs.labelling import (
     Labeller,
     as_letter,
+    call_labeller,
+    check_letter,
+    info_labeller,
     resolve_labeller,
     takes_step_context,
 )
-from ltlaux.errors import ConfigError
+from ltlaux.errors import ConfigError, EnvError
 
 __all__ = ["DEFAULT_EXPLORE_STEPS", "DEFAULT_SR_GAMMA", "Experience", "explore", "successor_features"]
 
@@ -153,18 +156,27 @@ class _Stepper:
         if self.world is not None:
             self.cell = int(self.world.start)
             return self.cell, self.world.letters[int(self.world.label_id[self.cell])]
-        obs, info = self.env.reset(seed=self.seed if self._resets == 0 else None)
+        try:
+            obs, info = self.env.reset(seed=self.seed if self._resets == 0 else None)
+        except Exception as exc:  # noqa: BLE001 - the env's own error, in one line
+            raise EnvError(f"the env's reset raised {type(exc).__name__}: {exc} (exploring)") from exc
         self._resets += 1
-        return _hashable(obs), as_letter(self.labeller(obs, info, 0.0, False) if self.four else self.labeller(obs, info))
+        return _hashable(obs), self._letter(call_labeller(self.labeller, self.four, obs, info), obs)
+
+    def _letter(self, raw: Any, obs: Any) -> frozenset[str]:
+        return as_letter(raw) if self.labeller is info_labeller else check_letter(raw, self.labeller, obs)
 
     def step(self, action: int) -> tuple[Hashable, frozenset[str], bool, bool]:
         """``(observation key, letter, terminated, truncated)`` after ``action``."""
         if self.world is not None:
             self.cell = int(self.world.next_cell[self.cell, action])
             return self.cell, self.world.letters[int(self.world.label_id[self.cell])], False, False
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        letter = self.labeller(obs, info, reward, terminated) if self.four else self.labeller(obs, info)
-        return _hashable(obs), as_letter(letter), bool(terminated), bool(truncated)
+        try:
+            obs, reward, terminated, truncated, info = self.env.step(action)
+        except Exception as exc:  # noqa: BLE001 - the env's own error, in one line
+            raise EnvError(f"the env's step raised {type(exc).__name__}: {exc} (action {action}, exploring)") from exc
+        letter = call_labeller(self.labeller, self.four, obs, info, reward, terminated)
+        return _hashable(obs), self._letter(letter, obs), bool(terminated), bool(truncated)
 
 
 def _hashable(obs: Any) -> Hashable:

@@ -45,8 +45,9 @@ from typing import Any
 import numpy as np
 
 from ltlaux._moved import getattr_for
-from ltlaux.envs.labelling import as_letter, info_labeller, resolve_labeller, takes_step_context
-from ltlaux.errors import ConfigError
+from ltlaux.envs.labelling import (as_letter, call_labeller, check_letter, info_labeller, resolve_labeller,
+                                   takes_step_context)
+from ltlaux.errors import ConfigError, EnvError
 from ltlaux.learning.counters import S_ACCEPTED, S_CELL, S_EP_STEP, S_EPISODE, S_UB
 from ltlaux.learning.evaluation import Evaluation, normalised
 from ltlaux.learning.observations import ObservationIndex
@@ -112,13 +113,12 @@ class StepSource:
         self.cache: dict[Any, int] = {}
         self.states: Any = None                    # the trainer's TaskStates, once attached
         self.eval_envs: Any = None
-        obs, info = env.reset(seed=seed)
+        obs, info = env_call(env.reset, "reset", seed=seed)
         self.start_had_propositions = "propositions" in info
         self.hashable_info = isinstance(info.get("propositions"), (tuple, frozenset, str, type(None)))
         self.obs = obs
         self.start = self.cells.add(obs)
-        self.start_letter = self._raw_column(self.labeller(obs, info, 0.0, False) if self.four
-                                             else self.labeller(obs, info))
+        self.start_letter = self._raw_column(self._checked(call_labeller(self.labeller, self.four, obs, info), obs))
 
     @classmethod
     def open(cls, env: Any, dfas: list[Any], labeller: Any, *, seed: int) -> StepSource:
@@ -200,21 +200,28 @@ class StepSource:
         """The state space's column of a letter (projected onto the tasks' propositions)."""
         return int(self.states.column(self._project(letter)))
 
+    def _checked(self, raw: Any, obs: Any) -> frozenset[str]:
+        """The labeller's output as a letter (``info["propositions"]`` with the default one)."""
+        return as_letter(raw) if self.own_labels and not isinstance(raw, frozenset) else \
+            check_letter(raw, self.labeller, obs)
+
     def letter(self, obs: Any, info: Any, reward: float = 0.0, terminated: bool = False) -> int:
         """The column of the letter the labeller gives for ``(obs, info)`` (and the step's outcome)."""
-        raw = self.labeller(obs, info, reward, terminated) if self.four else self.labeller(obs, info)
-        column = self.cache.get(raw)
+        raw = call_labeller(self.labeller, self.four, obs, info, reward, terminated)
+        try:
+            column = self.cache.get(raw)
+        except TypeError:                 # an unhashable output (a list, a set): its letter is the key
+            raw = self._checked(raw, obs)
+            column = self.cache.get(raw)
         if column is None:
-            column = self._cache_column(raw, raw)
+            column = self._cache_column(self._checked(raw, obs), raw)
         return column
 
-    def _cache_column(self, raw: Any, key: Any) -> int:
-        column = self.column(raw)
+    def _cache_column(self, letter: frozenset[str], key: Any) -> int:
+        """The column of a checked ``letter``, remembered under the labeller's raw output ``key``."""
+        column = self.column(letter)
         self.letters = list(self.states.letters)
-        try:
-            self.cache[key] = column
-        except TypeError:
-            raise ConfigError(f"expected a labeller returning a frozenset of propositions, got {type(raw).__name__}") from None
+        self.cache[key] = column
         return column
 
     def cell(self, tr: Any, obs: Any) -> int:
@@ -253,15 +260,21 @@ class StepSource:
         a = choose(obs, int(tr.state[S_CELL]), int(tr.state[S_UB]), u0[0], u1[0])
         try:
             for i in range(n):
-                obs, reward, terminated, truncated, info = env_step(a)
-                raw = info.get("propositions") if fast else (labeller(obs, info, reward, terminated) if four
-                                                              else labeller(obs, info))
-                l = cache.get(raw)
+                try:
+                    obs, reward, terminated, truncated, info = env_step(a)
+                except Exception as exc:  # noqa: BLE001 - the env's own error, in one line
+                    raise EnvError(f"the env's step raised {type(exc).__name__}: {exc} (action {a})") from exc
+                try:
+                    raw = info.get("propositions") if fast else (labeller(obs, info, reward, terminated) if four
+                                                                  else labeller(obs, info))
+                    l = cache.get(raw)
+                except Exception as exc:  # noqa: BLE001 - the labeller's own error, or an unhashable output
+                    raw, l = self._recover(exc, obs, info, reward, terminated)
                 if l is not None and offset is not None:      # the common case: nothing can grow
                     s2 = int(obs) - offset
                 else:
                     if l is None:
-                        l = self._cache_column(as_letter(raw) if fast else raw, raw)
+                        l = self._cache_column(self._checked(raw, obs), raw)
                     s2 = int(obs) - offset if offset is not None else self.cell(tr, obs)
                     if (tr.bank.version, self.num_cells) != bound:     # the tables grew: bind the hooks again
                         choose, observe, wants_obs = self._rebind(tr)
@@ -290,6 +303,14 @@ class StepSource:
             self.obs = obs
             learner.release(tr)
 
+    def _recover(self, exc: Exception, obs: Any, info: Any, reward: float, terminated: bool) -> tuple[Any, int | None]:
+        """After an exception from the labeller or the letter cache: an unhashable output (a
+        list, a set) goes on with its letter as the key; the labeller's own error becomes an
+        :class:`EnvError` (:func:`~ltlaux.envs.labelling.call_labeller` names it)."""
+        raw = call_labeller(self.labeller, self.four, obs, info, reward, terminated)
+        letter = self._checked(raw, obs)
+        return letter, self.cache.get(letter)
+
     def _rebind(self, tr: Any) -> Any:
         """The state space or the rows grew: the learner re-reads its tables and binds its hooks again."""
         tr.learner.grow_states(tr)
@@ -313,7 +334,7 @@ class StepSource:
         tr.visits_current[:] = 0
         state[S_EPISODE] += 1
         state[S_EP_STEP] = 0
-        obs, info = self.env.reset()
+        obs, info = env_call(self.env.reset, "reset")
         s = self.cell(tr, obs)
         self._start_episode(tr, s, self.letter(obs, info))
         return obs, s
@@ -393,6 +414,14 @@ class StepSource:
                 elif terminated or truncated:
                     active[t] = False
         return Evaluation(success=success, returns=returns, normalised=normalised(returns, tr.optimum), lengths=lengths)
+
+
+def env_call(method: Any, name: str, **kwargs: Any) -> Any:
+    """``method(**kwargs)`` of the env (``reset``); its exception becomes an :class:`EnvError`."""
+    try:
+        return method(**kwargs)
+    except Exception as exc:  # noqa: BLE001 - the env's own error, in one line
+        raise EnvError(f"the env's {name} raised {type(exc).__name__}: {exc}") from exc
 
 
 def _row(index: int | None) -> int:

@@ -4,7 +4,7 @@ Arguments are drawn from each sub-command's own argparse actions (every flag, wi
 numbers, paths under a temporary folder, formulas and traces, plus unknown flags and
 stray words). Expensive work is kept small: ``train`` runs at most a few thousand steps,
 ``generate``/``clusters`` use the hashing encoder, and ``experiment``/``demo`` stop right
-after their checks (``run_paper`` and ``run_sensitivity`` are replaced), so their valid cases test everything up
+after their checks (``run_paper``, ``run_sensitivity`` and ``run_worlds`` are replaced), so their valid cases test everything up
 to the first seed. ``CASES`` counts the cases run per command; the module's last test
 prints the totals.
 """
@@ -74,6 +74,10 @@ def _value(action: argparse.Action) -> st.SearchStrategy:
         return st.sampled_from(["tcp://127.0.0.1:1", "nonsense", "tcp://:", "http://127.0.0.1:1", "tcp://127.0.0.1:x"])
     if name == "pair":
         return st.sampled_from(["sofa", "bed", "nope", "kitchen_cabinet"])
+    if name == "worlds":
+        return st.sampled_from(["house", "moon", "craft", "house,taxi", "", ",", "office, doorkey"])
+    if name == "craft_map":
+        return cli_paths(str(ROOT))
     if name == "conditions":
         return st.sampled_from(["ours", "single", "ours,single", "nope", ",", "baseline1, baseline2"])
     return st.sampled_from(["x", "", "F fridge", "1"])
@@ -176,12 +180,14 @@ def run_case(argv: list[str]) -> None:
 def _cheap_experiments(monkeypatch):
     import ltlaux.experiments.paper as paper
     import ltlaux.experiments.sensitivity as sensitivity
+    import ltlaux.experiments.worlds as worlds
 
     def stop(*args, **kwargs):
         raise _StopAfterChecks
 
     monkeypatch.setattr(paper, "run_paper", stop)
     monkeypatch.setattr(sensitivity, "run_sensitivity", stop)
+    monkeypatch.setattr(worlds, "run_worlds", stop)
 
 
 def _fuzz(command: str, examples: int):
@@ -197,7 +203,7 @@ def _fuzz(command: str, examples: int):
 
 #: cases per command: the cheap ones get many, train and the embedding commands fewer.
 EXAMPLES = {"check": 900, "compile": 700, "house": 250, "generate": 300, "clusters": 100, "train": 250,
-            "experiment paper": 400, "experiment sensitivity": 200, "demo": 300}
+            "experiment paper": 400, "experiment sensitivity": 200, "experiment worlds": 150, "demo": 300}
 
 #: ``LTLAUX_FUZZ_SCALE=5`` runs five times as many cases (a longer hunt than make test's).
 SCALE = float(os.environ.get("LTLAUX_FUZZ_SCALE", "1"))
@@ -212,6 +218,7 @@ test_fuzz_train = _fuzz("train", EXAMPLES["train"])
 test_fuzz_experiment = _fuzz("experiment paper", EXAMPLES["experiment paper"])
 test_fuzz_demo = _fuzz("demo", EXAMPLES["demo"])
 test_fuzz_sensitivity = _fuzz("experiment sensitivity", EXAMPLES["experiment sensitivity"])
+test_fuzz_worlds = _fuzz("experiment worlds", EXAMPLES["experiment worlds"])
 
 
 def test_every_command_is_fuzzed():

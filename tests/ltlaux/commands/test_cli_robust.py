@@ -305,7 +305,10 @@ def test_15_warnings_are_one_line(capsys):
     assert err.splitlines() == [
         "ltlaux train: warning: target task F fridge & G!stove can be falsified after it is first satisfied (an "
         "accepting state that is not a sink: a weak X or a G obligation); the learner ends the task at its first "
-        "acceptance, so it learns only to reach that point (use X[!] for a required next step)"]
+        "acceptance, so it learns only to reach that point (use X[!] for a required next step)",
+        "ltlaux train: warning: no training episode satisfied the target in 2,000 steps (2 episodes), so its reward "
+        "was never seen and nothing was learned for it; try more steps (--steps) or an optimistic q_init (e.g. "
+        "--q-init 0.05)"]
 
 
 def test_15_cache_dir_is_checked_before_work(capsys):
@@ -359,7 +362,7 @@ def test_16_strict_json_writer_turns_non_finite_values_into_null():
 ])
 def test_16_every_json_on_stdout_is_strict(capsys, argv):
     code, out, err = run(capsys, *argv)
-    assert code == 0 and err == ""
+    assert code == 0 and all(line.startswith(f"ltlaux {argv[0]}: warning: ") for line in err.splitlines())
     strict_loads(out)
 
 
