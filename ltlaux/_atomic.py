@@ -36,6 +36,9 @@ def atomic_write(path: str | os.PathLike[str], data: bytes | str, *, durable: bo
     '{"x": 1}'
     """
     path = Path(path)
+    if path.exists() and not path.is_file():
+        raise OSError(f"expected a regular file (or none) to replace at {path}, got "
+                                f"{'a directory' if path.is_dir() else 'a FIFO, device or socket'}")
     payload = data.encode("utf-8") if isinstance(data, str) else bytes(data)
     directory = path.parent if str(path.parent) else Path(".")
     fd, tmp = tempfile.mkstemp(dir=directory, prefix=f".{path.name}.tmp.")

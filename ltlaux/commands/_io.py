@@ -32,7 +32,8 @@ from ltlaux import jsonio
 from ltlaux.errors import ConfigError
 
 __all__ = [
-    "check_map_objects", "check_output_dir", "check_output_file", "print_json", "progress_enabled", "working",
+    "check_map_objects", "check_output_dir", "check_output_file", "print_json", "progress_enabled", "special_file_kind",
+    "working",
 ]
 
 
@@ -45,6 +46,26 @@ def _probe(directory: Path, flag: str, path: object) -> None:
                           f"(cannot write in {str(directory)!r}: {exc.strerror})") from None
     os.close(fd)
     os.unlink(tmp)
+
+
+def special_file_kind(path: Path) -> str | None:
+    """What ``path`` is when it exists and is not a regular file (nor a directory): a FIFO,
+    a device, a socket; writing over it would replace it (or block).
+
+    >>> special_file_kind(Path("/dev/null")), special_file_kind(Path("no/such/file"))
+    ('a character device', None)
+    """
+    import stat
+
+    try:
+        mode = path.stat().st_mode
+    except OSError:
+        return None
+    for test, name in ((stat.S_ISFIFO, "a FIFO"), (stat.S_ISCHR, "a character device"),
+                       (stat.S_ISBLK, "a block device"), (stat.S_ISSOCK, "a socket")):
+        if test(mode):
+            return name
+    return None
 
 
 def check_output_file(path: str | os.PathLike[str], flag: str, *, suffixes: tuple[str, ...] = ()) -> Path:
@@ -76,6 +97,9 @@ def check_output_file(path: str | os.PathLike[str], flag: str, *, suffixes: tupl
         raise ConfigError(f"expected {flag} a file name ending in {listed}, got {text!r}")
     if p.is_dir():
         raise ConfigError(f"expected {flag} a file, got {text!r} (a directory)")
+    kind = special_file_kind(p)
+    if kind is not None:
+        raise ConfigError(f"expected {flag} a regular file or a new one, got {text!r} ({kind})")
     parent = p.parent
     if not parent.exists():
         raise ConfigError(f"expected {flag} in an existing directory, got {text!r} (no directory {str(parent)!r})")

@@ -57,9 +57,14 @@ def restore_source(env: Any, meta: dict[str, Any], letters: list[frozenset[str]]
     from ltlaux.learning.stepping import StepSource
 
     identity = env_identity(env)
-    if identity != meta["env"]:
+    saved = meta["env"]
+    if any(identity.get(k) != saved[k] for k in saved):      # older checkpoints record fewer keys
         raise CheckpointError(f"expected the environment the checkpoint was made in ({_identity_text(meta['env'])}), "
                               f"got {_identity_text(identity)} in {where}")
+    given = None if labeller is None else labeller_spec(labeller)
+    if given is not None and meta.get("labeller") is not None and given != meta["labeller"]:
+        raise CheckpointError(f"expected the labeller the run was trained with ({meta['labeller']}), got {given} "
+                              f"for {where}")
     if labeller is None and meta.get("labeller"):
         from ltlaux.envs.loading import load_labeller
 
@@ -104,19 +109,36 @@ def labeller_spec(labeller: Any) -> str | None:
 
 
 def env_identity(env: Any) -> dict[str, Any]:
-    """The env's registered id and its spaces, as a checkpoint records them.
+    """What defines the env of a run, as a checkpoint records it: the registered id, the
+    keywords it was made with (``gymnasium.make``'s, as text), the wrappers around it and
+    its spaces. A resume compares every one (``--env-arg is_slippery=false`` left out of a
+    resume would otherwise continue on other dynamics).
 
     >>> import gymnasium
-    >>> env_identity(gymnasium.make("FrozenLake-v1"))
-    {'id': 'FrozenLake-v1', 'action_space': 'Discrete(4)', 'observation_space': 'Discrete(16)'}
+    >>> env_identity(gymnasium.make("FrozenLake-v1", is_slippery=False))   # doctest: +NORMALIZE_WHITESPACE
+    {'id': 'FrozenLake-v1', 'action_space': 'Discrete(4)', 'observation_space': 'Discrete(16)',
+     'kwargs': {'is_slippery': 'False', 'map_name': "'4x4'"}, 'wrappers': ['TimeLimit', 'OrderEnforcing', 'PassiveEnvChecker']}
     """
     spec = getattr(env, "spec", None)
+    kwargs = getattr(spec, "kwargs", None) or {}
+    wrappers = []
+    layer = env
+    while hasattr(layer, "env") and layer is not getattr(layer, "unwrapped", layer):
+        wrappers.append(type(layer).__name__)
+        layer = layer.env
     return {"id": getattr(spec, "id", None), "action_space": repr(getattr(env, "action_space", None)),
-            "observation_space": repr(getattr(env, "observation_space", None))}
+            "observation_space": repr(getattr(env, "observation_space", None)),
+            "kwargs": {str(k): repr(v) for k, v in sorted(kwargs.items())}, "wrappers": wrappers}
 
 
 def _identity_text(identity: dict[str, Any]) -> str:
-    return f"{identity.get('id')}, actions {identity.get('action_space')}, observations {identity.get('observation_space')}"
+    text = f"{identity.get('id')}, actions {identity.get('action_space')}, observations {identity.get('observation_space')}"
+    if "kwargs" in identity:
+        made = ", ".join(f"{k}={v}" for k, v in identity["kwargs"].items())
+        text += f", made with {made or 'no keywords'}"
+    if "wrappers" in identity:
+        text += f", wrappers {'/'.join(identity['wrappers']) or 'none'}"
+    return text
 
 
 def encode_observation(obs: Any) -> Any:

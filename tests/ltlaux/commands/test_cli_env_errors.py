@@ -55,3 +55,60 @@ def test_labeller_errors_in_the_paper_experiment(capsys, tmp_path):
                  "--no-progress", "--out", str(tmp_path)])
     err = capsys.readouterr().err.strip().splitlines()
     assert code == 2 and err[-1].endswith("got set {1, 2} at observation 0") and len(err) == 1
+
+
+def test_checkpoint_onto_a_fifo_or_device_is_refused(capsys, tmp_path):
+    import os
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    assert main(["train", "F fridge", "--steps", "100", "--checkpoint", str(fifo), "--no-progress"]) == 2
+    assert capsys.readouterr().err.strip() == (f"ltlaux train: error: expected --checkpoint a regular file or a new "
+                                               f"one, got '{fifo}' (a FIFO)")
+    assert fifo.is_fifo()
+    assert main(["train", "F fridge", "--steps", "100", "--checkpoint", "/dev/null", "--no-progress"]) == 2
+    assert "(a character device)" in capsys.readouterr().err
+
+
+def test_the_writer_never_replaces_a_fifo(tmp_path):
+    import os
+
+    from ltlaux._atomic import atomic_write
+
+    fifo = tmp_path / "pipe"
+    os.mkfifo(fifo)
+    with pytest.raises(OSError, match="expected a regular file"):
+        atomic_write(fifo, "x")
+    assert fifo.is_fifo() and [p.name for p in tmp_path.iterdir()] == ["pipe"]
+
+
+def test_resume_checks_every_env_argument_and_the_labeller(capsys, tmp_path):
+    ckpt = tmp_path / "lake.ckpt"
+    base = ["--env", "FrozenLake-v1", "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller", "--no-progress"]
+    assert main(["train", "F goal", *base, "--env-arg", "is_slippery=false", "--steps", "2000",
+                 "--checkpoint", str(ckpt)]) == 0
+    capsys.readouterr()
+    # the same env id and spaces, other dynamics: refused
+    assert main(["train", "--resume", str(ckpt), *base, "--steps", "3000"]) == 2
+    err = capsys.readouterr().err
+    assert "expected the environment the checkpoint was made in (FrozenLake-v1, actions Discrete(4), observations " \
+           "Discrete(16), made with is_slippery=False, map_name='4x4'" in err and \
+           "got FrozenLake-v1, actions Discrete(4), observations Discrete(16), made with map_name='4x4'" in err
+    other = ["--env", "FrozenLake-v1", "--env-arg", "is_slippery=false", "--labeller",
+             "ltlaux.envs.toy_text:frozen_lake_places", "--no-progress"]
+    assert main(["train", "--resume", str(ckpt), *other, "--steps", "3000"]) == 2
+    assert ("expected the labeller the run was trained with (ltlaux.envs.labelling:frozen_lake_labeller), got "
+            "ltlaux.envs.toy_text:frozen_lake_places") in capsys.readouterr().err
+    assert main(["train", "--resume", str(ckpt), *base, "--env-arg", "is_slippery=false", "--steps", "3000"]) == 0
+
+
+def test_interrupt_hint_carries_the_env_flags():
+    import argparse
+
+    from ltlaux.commands._interrupt import resume_command
+
+    ns = argparse.Namespace(env_id="Taxi-v4", env_arg=["is_rainy=true"], labeller="ltlaux.envs.toy_text:taxi_places",
+                            wrappers=["a.b:C"], map_path=None, objects_path=None)
+    assert resume_command(ns, "my run.ckpt") == ("ltlaux train --resume 'my run.ckpt' --env Taxi-v4 --env-arg "
+                                                 "is_rainy=true --labeller ltlaux.envs.toy_text:taxi_places "
+                                                 "--wrapper a.b:C")

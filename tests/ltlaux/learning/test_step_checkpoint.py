@@ -77,7 +77,9 @@ def test_a_checkpoint_refuses_another_env_and_an_anonymous_labeller(tmp_path):
           checkpoint_path=path)
     with pytest.raises(CheckpointError, match=re.escape(
             "expected the environment the checkpoint was made in (FrozenLake-v1, actions Discrete(4), observations "
-            "Discrete(16)), got CliffWalking-v1, actions Discrete(4), observations Discrete(48) in ")):
+            "Discrete(16), made with is_slippery=True, map_name='4x4', wrappers TimeLimit/OrderEnforcing/"
+            "PassiveEnvChecker), got CliffWalking-v1, actions Discrete(4), observations Discrete(48), made with no "
+            "keywords, wrappers OrderEnforcing/PassiveEnvChecker in ")):
         resume(gymnasium.make("CliffWalking-v1"), path)
     anonymous = tmp_path / "anon.ckpt"
     label = lambda obs, info: frozen_lake_labeller(obs, info)  # noqa: E731 - a labeller with no import path
@@ -113,6 +115,6 @@ def test_cli_resume_refuses_another_labeller(tmp_path, capsys):
     assert main(["train", "--resume", str(path), "--env", "FrozenLake-v1", "--labeller",
                  "ltlaux.envs.labelling:frozen_lake_8x8_labeller", "--steps", "1000", "--no-progress"]) == 2
     assert capsys.readouterr().err.strip() == (
-        "ltlaux train: error: expected --resume to continue the saved run unchanged, got --labeller "
-        "ltlaux.envs.labelling:frozen_lake_8x8_labeller (saved ltlaux.envs.labelling:frozen_lake_labeller) "
-        "(start a new run to change them)")
+        "ltlaux train: error: expected the labeller the run was trained with "
+        "(ltlaux.envs.labelling:frozen_lake_labeller), got ltlaux.envs.labelling:frozen_lake_8x8_labeller for "
+        f"{path}")
