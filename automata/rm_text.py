@@ -195,7 +195,8 @@ class ImportedRewardMachine:
         numbers = [n for n in self.names[:-1] if isinstance(n, int)]
         sink = max(numbers, default=-1) + 1
         label = {i: (sink if i == self.sink else self.names[i]) for i in range(self.num_states)}
-        lines = [f"{label[self.initial]} # initial state", f"[{sink}] # terminal state"]
+        into_sink = self.initial == self.sink or any(t == self.sink for row in self.transitions for t, _, _ in row)
+        lines = [f"{label[self.initial]} # initial state", f"[{sink if into_sink else ''}] # terminal state"]
         for q, row in enumerate(self.transitions):
             for target, dnf, reward in row:
                 r = int(reward) if float(reward).is_integer() else repr(float(reward))
@@ -237,17 +238,22 @@ def parse_reward_machine(text: str, source: str = "<reward machine>", *, fall_of
         raise RewardMachineError(f"expected {missing}, got the end of the file at {source}:{(lines[-1][0] + 1) if lines else 1}:1")
     (_, l0, w0), (_, l1, w1) = lines[0], lines[1]
     cur = Cursor(tokens(l0, w0), w0, len(l0) + 1)
+    initial_at = cur._at()
     initial = cur.state()
     cur.done()
     cur = Cursor(tokens(l1, w1), w1, len(l1) + 1)
     cur.expect("punct", "'[' (the list of terminal states)", "[")
     terminal: set[int] = set()
+    terminal_at: dict[int, str] = {}
     while True:
         tok = cur.peek()
         if tok is not None and tok.text == "]":
             cur.i += 1
             break
-        terminal.add(cur.state())
+        at = cur._at()
+        t = cur.state()
+        terminal.add(t)
+        terminal_at.setdefault(t, at)
         tok = cur.peek()
         if tok is not None and tok.text == ",":
             cur.i += 1
@@ -257,21 +263,26 @@ def parse_reward_machine(text: str, source: str = "<reward machine>", *, fall_of
     cur.done()
     # (u1, u2, 'dnf', reward) lines
     order: dict[int, dict[int | str, tuple[tuple[tuple[Literal, ...], ...], float]]] = {}
-    states: list[int] = []
+    condition_at: dict[tuple[int, int | str], str] = {}
+    states: set[int] = set()              # a set: parsing stays linear in the file
+    target_at: dict[int, str] = {}        # where a state first appears as a target
+    entered: set[int] = set()             # terminal states some transition enters
 
     def add(u: int | str) -> None:
-        if u != "terminal" and u not in states:
-            states.append(u)  # type: ignore[arg-type]
+        if u != "terminal":
+            states.add(u)  # type: ignore[arg-type]
 
     for _number, line, where in lines[2:]:
         cur = Cursor(tokens(line, where), where, len(line) + 1)
         cur.expect("punct", "'(' (a transition (u1, u2, 'dnf', reward))", "(")
         u1 = cur.state()
         cur.expect("punct", "','", ",")
+        u2_at = cur._at()
         u2 = cur.state()
         cur.expect("punct", "','", ",")
         tok = cur.expect("string", "a quoted condition such as 'a&!b'")
         dnf = parse_dnf(tok.text[1:-1], where, tok.col + 1)
+        dnf_at = f"{where}:{tok.col}"
         cur.expect("punct", "','", ",")
         tok = cur.peek()
         if tok is not None and tok.kind == "number":
@@ -290,10 +301,16 @@ def parse_reward_machine(text: str, source: str = "<reward machine>", *, fall_of
         if u1 in terminal:
             continue  # as reward_machines: no transition leaves a terminal state
         target: int | str = "terminal" if u2 in terminal else u2
+        if u2 in terminal:
+            entered.add(u2)
+        else:
+            target_at.setdefault(u2, u2_at)
         add(u1)
         add(target)
         # a repeated (u1, u2) keeps its first place and takes the last condition and reward, as in reward_machines
         order.setdefault(u1, {})[target] = (dnf, reward)
+        condition_at[(u1, target)] = dnf_at
+    _check_machine(initial, initial_at, terminal, terminal_at, entered, order, target_at, condition_at)
     if initial not in terminal:
         add(initial)
     names: tuple[int | str, ...] = (*sorted(states), "terminal")  # type: ignore[type-var]
@@ -305,6 +322,60 @@ def parse_reward_machine(text: str, source: str = "<reward machine>", *, fall_of
     start = index["terminal"] if initial in terminal else index[initial]
     return ImportedRewardMachine(names, start, transitions, source,
                                  _digest(names, start, transitions) + ("" if fall_off == "zero" else "-rm"), fall_off)
+
+
+def _ambiguity(a: tuple[tuple[Literal, ...], ...], b: tuple[tuple[Literal, ...], ...]) -> frozenset[str] | None:
+    """A letter of at most one true proposition on which both DNFs hold, or ``None``.
+
+    >>> _ambiguity(((("a", True, False),),), ((("a", True, False), ("b", True, True)),))
+    frozenset({'a'})
+    >>> _ambiguity(((("a", True, False),),), ((("d", True, False),),)) is None     # only on {a, d}
+    True
+    """
+    for ca in a:
+        for cb in b:
+            want: dict[str, bool] = {}
+            ok = True
+            for name, value, negated in (*ca, *cb):
+                truth = value != negated
+                if name is None:
+                    ok = ok and truth
+                elif want.setdefault(name, truth) != truth:
+                    ok = False
+                if not ok:
+                    break
+            true = frozenset(n for n, t in want.items() if t)
+            if ok and len(true) <= 1:
+                return true
+    return None
+
+
+def _check_machine(initial: int, initial_at: str, terminal: set[int], terminal_at: dict[int, str], entered: set[int],
+                   order: dict, target_at: dict[int, str], condition_at: dict) -> None:
+    """What a machine must be to mean anything: transitions out of the initial state, into every
+    terminal state, out of every state a transition enters, and no two transitions of a state
+    holding on a letter of at most one proposition (where two or more hold at once, the
+    first in the file is taken, as reward_machines does)."""
+    if initial not in terminal and initial not in order:
+        raise RewardMachineError(f"expected transitions out of the initial state {initial}, got none at {initial_at}")
+    for t, at in terminal_at.items():
+        if t not in entered and t != initial:
+            raise RewardMachineError(f"expected a transition into the terminal state {t}, got none at {at}")
+    for u, at in target_at.items():
+        if u not in order:
+            raise RewardMachineError(f"expected transitions out of state {u} (a transition enters it), got none at {at}")
+    for u, row in order.items():
+        items = list(row.items())
+        for i, (t1, (d1, _)) in enumerate(items):
+            for t2, (d2, _) in items[i + 1:]:
+                # where both hold only when two propositions hold at once, the first in the file is taken
+                # (the format's order, the Craft files' own); on a letter of at most one they are ambiguous
+                letter = _ambiguity(d1, d2)
+                if letter is not None:
+                    shown = "{" + ", ".join(sorted(letter)) + "}"
+                    raise RewardMachineError(
+                        f"expected at most one transition of state {u} to hold on any letter, got '{dnf_text(d1)}' "
+                        f"(to {t1}) and '{dnf_text(d2)}' (to {t2}) both holding on {shown} at {condition_at[(u, t2)]}")
 
 
 def load_reward_machine(path: str | Path, *, fall_off: str = "zero") -> ImportedRewardMachine:

@@ -47,9 +47,66 @@ def reference_step(structure, u, letter, fall_off="zero"):
     return -1, 0.0, True
 
 
+SMALL_LETTERS = [frozenset()] + [frozenset({p}) for p in RM_PROPS]
+
+_KINDS = {"expected transitions out of the initial": "initial", "expected a transition into the terminal": "terminal",
+          "expected transitions out of state": "no way out", "expected at most one transition": "ambiguous"}
+
+
+def reference_problems(structure) -> set[str]:
+    """What makes a machine meaningless, checked independently of the parser: no transition
+    out of the initial state, a listed terminal state no transition enters, a state entered
+    but never left, two transitions of a state both holding on a letter of at most one
+    proposition (tried by brute force over those letters)."""
+    initial, terminal, transitions = structure
+    kept = [(u1, u2, c) for u1, u2, c, _ in transitions if u1 not in terminal]
+    outs = {u1 for u1, _, _ in kept}
+    problems = set()
+    if initial not in terminal and initial not in outs:
+        problems.add("initial")
+    entered = {u2 for _, u2, _ in kept if u2 in terminal}
+    if any(t not in entered and t != initial for t in terminal):
+        problems.add("terminal")
+    if any(u2 not in terminal and u2 not in outs for _, u2, _ in kept):
+        problems.add("no way out")
+    table: dict = {}
+    for u1, u2, c in kept:
+        table.setdefault(u1, {})[-1 if u2 in terminal else u2] = c
+
+    def holds(clauses, letter):
+        return any(all((True if p == "True" else False if p == "False" else p in letter) != neg for p, neg in clause)
+                   for clause in clauses)
+
+    for row in table.values():
+        for (_, c1), (_, c2) in itertools.combinations(row.items(), 2):
+            if any(holds(c1, letter) and holds(c2, letter) for letter in SMALL_LETTERS):
+                problems.add("ambiguous")
+    return problems
+
+
+def parse_or_refuse(structure, **kwargs):
+    """The parsed machine, or ``None`` after checking that its refusal is one the reference finds."""
+    problems = reference_problems(structure)
+    if not problems:
+        return parse_reward_machine(rm_structure_text(structure, **kwargs))
+    with pytest.raises(RewardMachineError) as err:
+        parse_reward_machine(rm_structure_text(structure, **kwargs))
+    kind = next(k for prefix, k in _KINDS.items() if str(err.value).startswith(prefix))
+    assert kind in problems, (str(err.value), problems)
+    return None
+
+
+@settings(max_examples=300, deadline=None)
+@given(rm_structures())
+def test_ill_formed_machines_are_refused_and_only_they(structure) -> None:
+    parse_or_refuse(structure)
+
+
 @settings(max_examples=150, deadline=None)
 @given(rm_structures(), st.sampled_from(["zero", "reward_machines"]))
 def test_parsed_machine_follows_reward_machines_semantics(structure, fall_off) -> None:
+    if parse_or_refuse(structure) is None:
+        return
     rm = parse_reward_machine(rm_structure_text(structure), fall_off=fall_off)
     initial, terminal, _ = structure
     for q in range(rm.num_states - 1):
@@ -63,13 +120,17 @@ def test_parsed_machine_follows_reward_machines_semantics(structure, fall_off) -
 @settings(max_examples=150, deadline=None)
 @given(rm_structures(), rm_structures())
 def test_written_out_and_parsed_back_gives_the_same_tables(structure, other) -> None:
-    rm = parse_reward_machine(rm_structure_text(structure, spaced=True))
+    rm = parse_or_refuse(structure, spaced=True)
+    if rm is None:
+        return
     again = parse_reward_machine(rm.to_text())
     for a, b in zip(rm.tables(LETTERS), again.tables(LETTERS)):
         assert a.dtype == b.dtype and np.array_equal(a, b)
     assert again.initial == rm.initial and again.propositions == rm.propositions
     # the state keys identify machines with the same transitions
-    third = parse_reward_machine(rm_structure_text(other))
+    third = parse_or_refuse(other)
+    if third is None:
+        return
     same = all(np.array_equal(a, b) for a, b in zip(rm.tables(LETTERS), third.tables(LETTERS)))
     if not same:
         assert rm.state_key(0) != third.state_key(0)
@@ -99,8 +160,11 @@ def test_several_terminal_states_and_non_constant_rewards() -> None:
     assert rm.names == (3, "terminal")
     # both terminal states are the one sink, so (3, 2) overrides (3, 1), as in reward_machines
     assert rm.step(0, {"b"}) == (1, -1.0, True) and rm.step(0, {"a"}) == (1, 0.0, True)
-    rm = parse_reward_machine(text.replace("(3,2,'b',-1)\n", ""))
+    rm = parse_reward_machine(text.replace("(3,2,'b',-1)\n", "").replace("[1, 2]", "[1]"))
     assert rm.step(0, {"a"}) == (1, 2.5, True) and rm.step(0, set()) == (1, 0.0, True)
+    with pytest.raises(RewardMachineError, match=r"^expected a transition into the terminal state 2, got none at "
+                                                 r"<reward machine>:2:5$"):
+        parse_reward_machine(text.replace("(3,2,'b',-1)\n", ""))
 
 
 def test_the_file_is_parsed_never_evaluated(tmp_path: Path) -> None:
