@@ -45,13 +45,13 @@ import numpy as np  # noqa: E402
 
 import homegrid  # noqa: E402
 from ltlaux.experiments.claims import check_claims  # noqa: E402
-from ltlaux.experiments.config import FOOD_TASK, PaperConfig  # noqa: E402
+from ltlaux.experiments.config import BUILTIN_CELLS, FOOD_TASK, PAPER_TRAIN, PaperConfig, house_budget  # noqa: E402
 from ltlaux.experiments.sensitivity import SensitivityGrid, sweep_runs  # noqa: E402
 from ltlaux.generation.baselines import sequence_formula  # noqa: E402
 
 SUITE = Path(homegrid.__file__).parent / "data" / "suite"
 #: The paper's budget, 400,000 steps, over the built-in house's 458 reachable cells.
-PAPER_STEPS_PER_CELL = 400_000 / 458
+PAPER_STEPS_PER_CELL = PAPER_TRAIN.steps / BUILTIN_CELLS
 
 
 def house_task(name: str) -> str:
@@ -72,20 +72,16 @@ def base_config(name: str, scale: int, context: str) -> PaperConfig:
                        **paths)
 
 
-def reachable_cells(cfg: PaperConfig) -> int:
-    world = cfg.make_env().unwrapped.world
-    return int((world.distances(world.start) >= 0).sum())
-
-
 def budget(cells: int, multiple: float) -> int:
-    """``multiple`` times the paper's steps per cell, to the nearest 100,000 (at least 100,000)."""
-    return max(100_000, int(round(multiple * PAPER_STEPS_PER_CELL * cells / 100_000)) * 100_000)
+    """``multiple`` times the paper's steps per cell, to the nearest 100,000 (at least 100,000):
+    the rule of ``experiment paper``'s default budget (:func:`~ltlaux.experiments.config.house_budget`)."""
+    return house_budget(int(round(multiple * PAPER_TRAIN.steps)), cells)
 
 
 def measure_house(name: str, scale: int, q_inits: list[float], multiples: list[float], seeds: int,
                   jobs: int, context: str) -> dict[str, Any]:
     base = base_config(name, scale, context)
-    cells = reachable_cells(base)
+    cells = base.reachable_cells()
     steps = sorted({budget(cells, m) for m in multiples})
     grid = SensitivityGrid(steps=tuple(steps), q_init=tuple(q_inits), seeds=seeds, base=base, scale=(scale,),
                            context=(context,))

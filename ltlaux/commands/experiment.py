@@ -31,7 +31,10 @@ def add_paper_arguments(p: argparse.ArgumentParser, *, out_default: str, fast: b
     p.add_argument("--seeds", type=int, default=None,
                    help="number of seeds (default 7; 3 with --fast)" if fast else "number of seeds (default 3)")
     p.add_argument("--base-seed", type=int_at_least(0), default=0, help="first seed (default 0)")
-    p.add_argument("--steps", type=int_at_least(0), default=None, help="environment steps per run")
+    p.add_argument("--steps", type=int_at_least(0), default=None,
+                   help="environment steps per run (default on a house: the built-in house's budget per reachable "
+                        "cell, to the nearest 100,000: " + ("400,000 there, 300,000 with --fast)" if fast else
+                                                             "300,000 there)"))
     p.add_argument("--eval-interval", type=int_at_least(1), default=None, help="steps between greedy evaluations")
     p.add_argument("--n-aux", type=int, default=20, help="auxiliary tasks per condition (default 20)")
     p.add_argument("--task", default=None, help="target task (default: the paper's food task)")
@@ -41,15 +44,15 @@ def add_paper_arguments(p: argparse.ArgumentParser, *, out_default: str, fast: b
     p.add_argument("--alpha", type=float, default=None, help="Q-learning step size α (default 0.5)")
     p.add_argument("--gamma", type=float, default=None, help="discount γ (default 0.95)")
     p.add_argument("--horizon", type=int, default=None, help="steps per episode before a restart (default 1000)")
-    p.add_argument("--q-init", type=float, default=None, help="initial value of every Q entry (default 0)")
+    p.add_argument("--q-init", type=float, default=None, help="initial value of every Q entry (default 0.001; the paper's is 0)")
     p.add_argument("--override", action="append", default=[], metavar="COND.FIELD=VALUE",
                    help="a setting for one condition only, e.g. baseline1.q_init=1 (fields: epsilon, alpha, "
                         "gamma, horizon, q_init; repeatable)")
     p.add_argument("--names-only", action="store_true", help="generate aux tasks from object names (ablation)")
     p.add_argument("--context", default=None,
                    choices=["descriptions", "names", "masked", "experience", "hybrid"],
-                   help="where the similarity of eq. (5) comes from for the condition ours (default descriptions, "
-                        "the paper's; experience/hybrid explore the house first, see docs/context.md)")
+                   help="where the similarity of eq. (5) comes from for the condition ours (default hybrid; "
+                        "descriptions is the paper's; experience/hybrid explore the house first, see docs/context.md)")
     p.add_argument("--explore-steps", type=int, default=None, metavar="N",
                    help="exploration budget of the experience and hybrid contexts (default 10,000 steps per seed)")
     p.add_argument("--map", default=None, help="a map file of your own (with --objects and --task)")
@@ -86,6 +89,8 @@ def config_from_args(args: argparse.Namespace) -> Any:
         value = getattr(args, name, None)
         if value is not None:
             changes[name] = value
+    if args.names_only and "context" not in changes:
+        changes["context"] = "descriptions"    # the paper's ablation: its context, names for texts
     if args.conditions:
         changes["conditions"] = tuple(c.strip() for c in args.conditions.split(",") if c.strip())
     env_id = getattr(args, "env_id", None)
@@ -106,7 +111,10 @@ def config_from_args(args: argparse.Namespace) -> Any:
         changes["learner"] = "deep"
         for name, value in DEEP_BUDGET.items():
             changes.setdefault(name, value)
-    return base.with_changes(**changes)
+    cfg = base.with_changes(**changes)
+    if getattr(args, "steps", None) is None and cfg.env_id is None and cfg.learner == "tabular":
+        cfg = cfg.with_house_budget()     # the same steps per reachable cell as the built-in house's budget
+    return cfg
 
 
 def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:

@@ -258,8 +258,10 @@ def check_claims(
     add("taskexplore_beats_random_tasks",
         "TaskExplore aux tasks benefit more from directed exploration than random sequential tasks.",
         "Welch one-sided, aux success: ours > baseline 2", "baseline2", _curve("aux_success"))
+    zones = sorted({getattr(r, "zone", None) or "" for r in (ours or [])} - {""})
+    where = f" ({', '.join(zones)})" if zones else ""
     add("exploration_concentrates",
-        "Late ε-greedy exploration concentrates in the target's zone (the kitchen) more than random exploration does.",
+        f"Late ε-greedy exploration concentrates in the target's zone{where} more than random exploration does.",
         "Welch one-sided, share of visits in the target's zone (all visits; last episode): ours > baseline 1",
         "baseline1", _zone,
         note=lambda a, b: (f"ours first→last episodes: {np.mean(_share(a, 'zone_share_first')):.2f}"

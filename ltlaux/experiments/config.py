@@ -19,8 +19,8 @@ from ltlaux._check import check_int
 from ltlaux.errors import ConfigError
 from ltlaux.learning import TrainConfig
 
-__all__ = ["CONDITIONS", "CONTEXTS", "DEEP_BUDGET", "FAST", "PAPER_DEEP", "FOOD_TASK", "OVERRIDABLE", "PAPER_TRAIN", "PaperConfig", "fast_config",
-           "parse_override"]
+__all__ = ["BUILTIN_CELLS", "CONDITIONS", "CONTEXTS", "DEEP_BUDGET", "FAST", "PAPER_DEEP", "FOOD_TASK", "OVERRIDABLE", "PAPER_TRAIN", "PaperConfig", "fast_config",
+           "house_budget", "parse_override"]
 
 #: The paper's food-preparation task (equation 7), with the HomeGrid proposition names.
 FOOD_TASK = (
@@ -30,8 +30,14 @@ FOOD_TASK = (
 CONDITIONS = ("ours", "baseline1", "baseline2", "single")
 
 #: The learner's settings of the paper experiment (``seed`` is replaced by each run's seed).
-PAPER_TRAIN = TrainConfig(alpha=0.5, gamma=0.95, epsilon=0.1, q_init=0.0, horizon=1_000,
+#: ``q_init`` 0.001 rather than the paper's 0: chosen by the defaults sweep (``benchmarks/defaults.py``,
+#: docs/claims.md), the smallest optimism that learns the target on houses up to 4,122 reachable
+#: cells; with 0 the target is never satisfied on the built-in house at scale 3.
+PAPER_TRAIN = TrainConfig(alpha=0.5, gamma=0.95, epsilon=0.1, q_init=0.001, horizon=1_000,
                           steps=400_000, eval_interval=10_000)
+
+#: The cells the agent can reach in the built-in house, whose budget :data:`PAPER_TRAIN` is.
+BUILTIN_CELLS = 458
 
 #: The TrainConfig fields a condition may set for itself (``--override COND.FIELD=VALUE``).
 OVERRIDABLE = ("epsilon", "alpha", "gamma", "horizon", "q_init")
@@ -39,8 +45,22 @@ OVERRIDABLE = ("epsilon", "alpha", "gamma", "horizon", "q_init")
 #: The auxiliary-task contexts the experiment can generate from (:mod:`ltlaux.generation.context`).
 CONTEXTS = ("descriptions", "names", "masked", "experience", "hybrid")
 
-#: Version of the :class:`RunRecord` JSON layout (see the module docstring).
 _TRAIN_FIELDS = tuple(f.name for f in dataclasses.fields(TrainConfig))
+
+
+def house_budget(steps: int, cells: int) -> int:
+    """``steps`` (a budget for the built-in house) scaled to a house of ``cells`` reachable cells,
+    to the nearest 100,000 steps and at least 100,000: the same steps per cell (873 for the
+    paper's 400,000), the rule the defaults sweep measured.
+
+    >>> house_budget(400_000, BUILTIN_CELLS), house_budget(400_000, 1_832), house_budget(300_000, 4_122)
+    (400000, 1600000, 2700000)
+    >>> house_budget(400_000, 20)
+    100000
+    """
+    check_int("steps", steps, 1)
+    check_int("cells", cells, 1)
+    return max(100_000, int(round(steps * cells / BUILTIN_CELLS / 100_000)) * 100_000)
 
 
 def parse_override(text: str) -> tuple[str, str, float | int]:
@@ -92,8 +112,9 @@ class PaperConfig:
         ucb_c: the exploration constant c of equation (5) (None: the generator's default).
         names_only: generate the aux tasks from object names instead of descriptions (ablation).
         context: where equation (5)'s similarities come from (:mod:`ltlaux.generation.context`):
-            ``"descriptions"`` (the paper's, the default), ``"names"``, ``"masked"``,
-            ``"experience"`` or ``"hybrid"``; the last two explore the house for
+            ``"hybrid"`` (the default: descriptions and the experience of an exploration),
+            ``"descriptions"`` (the paper's own), ``"names"``, ``"masked"``, or
+            ``"experience"``; hybrid and experience explore the house for
             ``explore_steps`` steps per seed before learning, recorded with every run that
             uses those tasks as ``context_steps``.
         explore_steps: the exploration budget of the experience and hybrid contexts.
@@ -140,7 +161,7 @@ class PaperConfig:
     overrides: tuple[tuple[str, str, float | int], ...] = ()
     ucb_c: float | None = None
     names_only: bool = False
-    context: str = "descriptions"
+    context: str = "hybrid"
     explore_steps: int = 10_000
     map_path: str | None = None
     objects_path: str | None = None
@@ -179,7 +200,8 @@ class PaperConfig:
         if self.context not in CONTEXTS:
             raise ConfigError(f"expected context among {CONTEXTS} in the paper experiment, got {self.context!r}")
         if self.names_only and self.context not in ("descriptions", "names"):
-            raise ConfigError(f"expected names_only or context={self.context!r}, got both")
+            raise ConfigError(f"expected names_only with context 'descriptions' or 'names' (the default context is "
+                              f"'hybrid'), got context={self.context!r}")
         check_int("explore_steps", self.explore_steps, 1)
         seen: set[tuple[str, str]] = set()
         for item in self.overrides:
@@ -254,7 +276,7 @@ class PaperConfig:
 
         >>> d = PaperConfig(overrides=(("baseline1", "q_init", 1.0),)).to_dict()
         >>> d["train"]["q_init"], d["overrides"]
-        (0.0, {'baseline1': {'q_init': 1.0}})
+        (0.001, {'baseline1': {'q_init': 1.0}})
         """
         d = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
         d["conditions"] = list(self.conditions)
@@ -323,6 +345,31 @@ class PaperConfig:
                                  map_source=f"{map_path} (scaled x{self.scale})", objects_source=str(objects_path),
                                  max_episode_steps=horizon)
 
+    def reachable_cells(self) -> int:
+        """The cells the agent can reach from the start in this experiment's house.
+
+        >>> PaperConfig().reachable_cells(), PaperConfig(scale=2).reachable_cells()
+        (458, 1832)
+        """
+        if self.env_id is not None:
+            raise ConfigError(f"expected a house (map_path, objects_path, scale), got env_id {self.env_id!r}")
+        world = self.make_env().unwrapped.world
+        return int((world.distances(world.start) >= 0).sum())
+
+    def with_house_budget(self) -> PaperConfig:
+        """A copy whose ``steps`` are scaled from the built-in house to this house by its reachable
+        cells (:func:`house_budget`); unchanged for an ``env_id``.
+
+        ``experiment paper`` applies it when ``--steps`` is not given: the defaults sweep found
+        the paper's 873 steps per cell (with q_init 0.001) enough to learn the target on every
+        house tried up to 4,122 cells, and a fixed 400,000 not enough on the larger ones.
+
+        >>> PaperConfig(scale=2).with_house_budget().train.steps, PaperConfig().with_house_budget().train.steps
+        (1600000, 400000)
+        """
+        if self.env_id is not None:
+            return self
+        return self.with_changes(steps=house_budget(self.train.steps, self.reachable_cells()))
 
     def labeller_function(self) -> Any:
         """The labeller :attr:`labeller` names, imported (``None`` without one).

@@ -102,7 +102,7 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
     >>> cfg = PaperConfig().with_changes(steps=2_000, eval_interval=1_000, task="F(fridge & F stove)")
     >>> r = run_one("ours", 0, ["F(microwave & F stove)"], cfg)
     >>> r.steps, len(r.target_online), r.optimal_steps, r.train["q_init"]
-    ([0, 1000, 2000], 3, [28, 22], 0.0)
+    ([0, 1000, 2000], 3, [28, 22], 0.001)
     """
     from ltlaux.learning import Trainer
 
@@ -285,7 +285,7 @@ def _generation_kwargs(cfg: PaperConfig, env: Any = None, seed: int = 0, encoder
     ``experience``, an exploration already made; the hybrid's semantic part then embeds
     the names, the only text such objects have).
 
-    >>> _generation_kwargs(PaperConfig(names_only=True, ucb_c=0.5))
+    >>> _generation_kwargs(PaperConfig(names_only=True, context="descriptions", ucb_c=0.5))
     {'c': 0.5, 'source': 'names'}
     >>> _generation_kwargs(PaperConfig(context="masked"))
     {'context': 'masked'}

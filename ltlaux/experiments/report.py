@@ -214,7 +214,7 @@ def settings_text(cfg: PaperConfig) -> str:
 
     >>> from ltlaux.experiments.config import PaperConfig
     >>> settings_text(PaperConfig().with_changes(overrides=["baseline1.q_init=1"]))
-    'ε 0.1, α 0.5, γ 0.95, horizon 1000, q_init 0 (baseline1: q_init 1)'
+    'ε 0.1, α 0.5, γ 0.95, horizon 1000, q_init 0.001 (baseline1: q_init 1)'
     """
     t = cfg.train
     text = f"ε {t.epsilon:g}, α {t.alpha:g}, γ {t.gamma:g}, horizon {t.horizon}, q_init {t.q_init:g}"
@@ -240,7 +240,7 @@ def never_satisfied_note(results: PaperResults) -> str | None:
     >>> print(never_satisfied_note(r))  # doctest: +NORMALIZE_WHITESPACE
     no training episode satisfied the target in 2 of 2 seeds of ours, 2 of 2 of baseline 2, 2 of 2 of target alone
     (2,000 steps each): the target's reward was never seen, so nothing was learned for it; try more steps
-    (--steps) or an optimistic start (--q-init 0.05: epsilon-greedy exploration then tries untried actions
+    (--steps) or an optimistic start (--q-init 0.001: epsilon-greedy exploration then tries untried actions
     first; docs/claims.md)
     """
     names = {"ours": "ours", "baseline2": "baseline 2", "single": "target alone"}
@@ -254,8 +254,9 @@ def never_satisfied_note(results: PaperResults) -> str | None:
         return None
     cfg = results.config
     hint = ("more steps (--steps) or a larger --epsilon" if cfg.learner == "deep" else
-            "more steps (--steps) or an optimistic start (--q-init 0.05: epsilon-greedy exploration then tries "
-            "untried actions first; docs/claims.md)")
+            "more steps (--steps) or an optimistic start (--q-init 0.001: epsilon-greedy exploration then tries "
+            "untried actions first; docs/claims.md)" if cfg.train.q_init <= 0 else
+            f"more steps (--steps) or a larger --q-init than {cfg.train.q_init:g} (docs/claims.md)")
     return (f"no training episode satisfied the target in {', '.join(parts)} ({cfg.train.steps:,} steps each): the "
             f"target's reward was never seen, so nothing was learned for it; try {hint}")
 
@@ -314,7 +315,8 @@ def format_summary(results: PaperResults) -> str:
         lines.append(f"auxiliary tasks of ours and baseline 1 from the {cfg.context} context{extra} "
                      f"(docs/context.md)")
     lines.append("")
-    lines.append("Auxiliary tasks by group (greedy success and normalised discounted return; per seed the mean "
+    kind = "normalised discounted return" if results.return_kind == "normalised" else "discounted return"
+    lines.append(f"Auxiliary tasks by group (greedy success and {kind}; per seed the mean "
                  "over the group's tasks, then the mean over seeds):")
     lines.append(format_aux_breakdown(results))
     lines.append("")

@@ -177,7 +177,7 @@ def settings_of(cfg: PaperConfig) -> str:
     """The settings of a world's row, in a few words.
 
     >>> settings_of(world_configs()["taxi"])
-    'Taxi-v4, 300k steps, q_init 0.05, context experience'
+    'Taxi-v4, 300k steps, q_init 0.001, context experience'
     """
     where = cfg.env_id.split(":")[-1] if cfg.env_id else (f"scale {cfg.scale}" if cfg.scale != 1 else "house")
     steps = cfg.train.steps

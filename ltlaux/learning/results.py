@@ -179,8 +179,9 @@ class TrainingRun:
                     "final_success": bool(s),
                     "final_normalised_return": None if np.isnan(r) else float(r),
                     "final_steps": None if n is None else int(n),
-                    "optimal_steps": int(d) if self.optimum_known else None,
+                    "optimal_steps": int(d) if self.optimum_known and d >= 0 else None,
                     "optimal_return": float(v) if self.optimum_known else None,
+                    "satisfiable": bool(d >= 0) if self.optimum_known else None,
                     "optimal": bool(k) if self.optimum_known and d > 0 else None,
                 }
                 for f, s, r, n, d, v, k in zip(

@@ -72,7 +72,7 @@ class NeverSatisfiedWarning(UserWarning):
     ...     _ = train(line_world(40), "F goal", config=TrainConfig(steps=300, horizon=30), seed=0)
     >>> [str(w.message) for w in caught if w.category is NeverSatisfiedWarning]  # doctest: +NORMALIZE_WHITESPACE
     ['no training episode satisfied the target in 300 steps (10 episodes), so its reward was never seen and
-      nothing was learned for it; try more steps (--steps) or an optimistic q_init (e.g. --q-init 0.05)']
+      nothing was learned for it; try more steps (--steps) or an optimistic q_init (e.g. --q-init 0.001)']
     """
 
 Progress = Callable[[int], None]
@@ -296,8 +296,10 @@ class Trainer:
             return
         import warnings
 
+        q_init = getattr(self.config, "q_init", 0.0)
         hint = ("more steps (--steps) or a larger epsilon (--epsilon)" if self.learner.name == "deep"
-                else "more steps (--steps) or an optimistic q_init (e.g. --q-init 0.05)")
+                else "more steps (--steps) or an optimistic q_init (e.g. --q-init 0.001)" if q_init <= 0
+                else f"more steps (--steps) or a larger q_init than {q_init:g} (--q-init)")
         warnings.warn(f"no training episode satisfied the target in {self.step:,} steps ({self.episodes:,} episodes), "
                       f"so its reward was never seen and nothing was learned for it; try {hint}",
                       NeverSatisfiedWarning, stacklevel=4)

@@ -308,7 +308,7 @@ def test_15_warnings_are_one_line(capsys):
         "acceptance, so it learns only to reach that point (use X[!] for a required next step)",
         "ltlaux train: warning: no training episode satisfied the target in 2,000 steps (2 episodes), so its reward "
         "was never seen and nothing was learned for it; try more steps (--steps) or an optimistic q_init (e.g. "
-        "--q-init 0.05)"]
+        "--q-init 0.001)"]
 
 
 def test_15_cache_dir_is_checked_before_work(capsys):

@@ -21,7 +21,7 @@ def _curves(record: RunRecord) -> str:
 
 
 def test_q_init_reaches_the_learner():
-    zero = run_one("ours", 0, ["F(microwave & F stove)"], TINY)
+    zero = run_one("ours", 0, ["F(microwave & F stove)"], TINY.with_changes(q_init=0.0))
     one = run_one("ours", 0, ["F(microwave & F stove)"], TINY.with_changes(q_init=1.0))
     assert zero.train["q_init"] == 0.0 and one.train["q_init"] == 1.0
     assert _curves(zero) != _curves(one)
@@ -85,8 +85,10 @@ def test_bad_override_values_and_duplicates_are_pinned():
             "expected context among ('descriptions', 'names', 'masked', 'experience', 'hybrid') in the paper "
             "experiment, got 'poems'")):
         PaperConfig(context="poems")
-    with pytest.raises(ConfigError, match=re.escape("expected names_only or context='hybrid', got both")):
-        PaperConfig(context="hybrid", names_only=True)
+    with pytest.raises(ConfigError, match=re.escape(
+            "expected names_only with context 'descriptions' or 'names' (the default context is 'hybrid'), "
+            "got context='hybrid'")):
+        PaperConfig(names_only=True)
     with pytest.raises(ConfigError, match=re.escape("expected explore_steps an integer >= 1, got 0")):
         PaperConfig(explore_steps=0)
 

@@ -108,10 +108,13 @@ def test_train_generates_aux_tasks_on_an_env_without_catalogue(capsys):
     code = main(["train", "!hole U goal", "--env", "FrozenLake-v1", "--env-arg", "is_slippery=false",
                  "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller", "--aux-from-generate", "1", "--aux-random", "1",
                  "--explore-steps", "500", "--steps", "2000", "--no-progress", "--json"])
-    report = strict_loads(capsys.readouterr().out)
+    out = capsys.readouterr()
+    report = strict_loads(out.out)
     assert code == 0
-    assert [t["formula"] for t in report["tasks"]][:2] == ["!hole U goal", "!goal U hole"]
-    assert report["tasks"][2]["formula"] in ("F(goal & F hole)", "F(hole & F goal)")
+    # both holes and the goal end episodes, so no sequence of two objects is satisfiable: the random task is dropped
+    assert [t["formula"] for t in report["tasks"]] == ["!hole U goal", "!goal U hole"]
+    assert ("drew 0 of 1 random sequential tasks: only 0 sequences of 2 objects are satisfiable in this env"
+            in out.err)
 
 
 @pytest.mark.parametrize("argv, message", [

@@ -22,7 +22,7 @@ def test_tabular_hint_and_counts():
     said = caught(env=line_world(40), target="F goal", config=TrainConfig(steps=300, horizon=30), seed=0)
     assert said == ["no training episode satisfied the target in 300 steps (10 episodes), so its reward was never "
                     "seen and nothing was learned for it; try more steps (--steps) or an optimistic q_init "
-                    "(e.g. --q-init 0.05)"]
+                    "(e.g. --q-init 0.001)"]
 
 
 def test_no_warning_once_an_episode_satisfied_it():
@@ -52,4 +52,4 @@ def test_cli_prints_it_once(capsys):
     assert main(["train", "F stove", "--steps", "200", "--no-progress"]) == 0
     err = capsys.readouterr().err
     assert err.count("no training episode satisfied the target in 200 steps") == 1
-    assert "--q-init 0.05" in err
+    assert "--q-init 0.001" in err
