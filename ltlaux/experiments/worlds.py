@@ -6,7 +6,8 @@ four conditions each, the six claims judged on AUC and final values
 (:func:`worlds_markdown`). The worlds and their settings, all in the open:
 
 - the built-in house and the three suite houses (``homegrid/data/suite``), with the
-  experiment's defaults; a suite house's target visits six objects of its first zone,
+  experiment's defaults (q_init 0.001, the hybrid context, the budget of the house's size,
+  :meth:`~ltlaux.experiments.config.PaperConfig.with_house_budget`); a suite house's target visits six objects of its first zone,
   drawn by the context benchmark's fixed rule (``benchmarks/context.py``) before anything
   was measured;
 - reward_machines' Office world (task "coffee", ``ltlaux.envs.office_tasks``) and Craft
@@ -70,7 +71,7 @@ def world_configs(craft_map: str | None = None, seeds: int = 5) -> dict[str, Pap
     out = {"house": base}
     for name, task in SUITE_TASKS.items():
         out[name] = base.with_changes(map_path=str(suite / name / "map.txt"),
-                                      objects_path=str(suite / name / "objects.toml"), task=task)
+                                      objects_path=str(suite / name / "objects.toml"), task=task).with_house_budget()
     env = dict(context="experience")
     out["office"] = base.with_changes(env_id="OfficeWorld-v0", task=OFFICE_FORMULAS[0], steps=200_000,
                                       eval_interval=5_000, context="descriptions")

@@ -159,3 +159,28 @@ def test_paper_context_reaches_generation_and_counts_the_exploration():
     assert r.context_steps == 3_000 == context_steps(cfg, "baseline1") and context_steps(cfg, "single") == 0
     assert run_one("single", 0, [], cfg).context_steps == 0
     assert PaperConfig.from_dict(cfg.to_dict()) == cfg
+
+
+def _paper_args(*argv):
+    from ltlaux.cli import build_parser
+    from ltlaux.commands.experiment import config_from_args
+
+    return config_from_args(build_parser().parse_args(["experiment", "paper", *argv]))
+
+
+def test_the_default_budget_follows_the_house_size():
+    # the built-in house's budget per reachable cell (873 steps), to the nearest 100,000, when --steps is absent
+    assert _paper_args().train.steps == 400_000
+    assert _paper_args("--scale", "2").train.steps == 1_600_000            # 1,832 cells
+    assert _paper_args("--scale", "3", "--fast").train.steps == 2_700_000  # 4,122 cells at --fast's 300k per 458
+    assert _paper_args("--scale", "2", "--steps", "5000").train.steps == 5_000
+    assert _paper_args("--env", "FrozenLake-v1", "--task", "F goal").train.steps == 400_000
+    assert _paper_args("--scale", "2", "--learner", "deep").train.steps == 30_000
+
+
+def test_the_measured_defaults_and_the_papers_ablation():
+    cfg = _paper_args()
+    assert (cfg.train.q_init, cfg.context) == (0.001, "hybrid")
+    names = _paper_args("--names-only")
+    assert (names.names_only, names.context) == (True, "descriptions")
+    assert _paper_args("--q-init", "0", "--context", "descriptions").train.q_init == 0.0
