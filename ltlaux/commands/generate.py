@@ -41,7 +41,7 @@ def add_catalogue_args(p: argparse.ArgumentParser) -> None:
     p.add_argument("--map", metavar="PATH",
                    help="map file of the house (with --objects); the experience and hybrid contexts explore it")
     p.add_argument("--context", choices=list(CONTEXT_NAMES), default=None,
-                   help="where object similarity comes from: descriptions (the paper's, default), names, masked, "
+                   help="where object similarity comes from: descriptions (the paper's, default; hybrid with --map), names, masked, "
                         "experience (the agent's own exploration of the house) or hybrid (both); see docs/context.md")
     p.add_argument("--explore-steps", type=int, default=None, metavar="N",
                    help="exploration budget of the experience and hybrid contexts (default 10,000 steps)")
@@ -112,13 +112,17 @@ def check_context_options(args: argparse.Namespace, source: str | None) -> None:
     >>> check_context_options(argparse.Namespace(context="names", map="m.txt", objects="o.toml"), None)
     Traceback (most recent call last):
     ...
-    ltlaux.errors.ConfigError: expected --map only with --context experience or hybrid, got --context names
+    ltlaux.errors.ConfigError: expected --map only with --context experience or hybrid (they explore the map; the other contexts read only --objects), got --context names
     """
     name = getattr(args, "context", None)
+    if name is None and getattr(args, "map", None) is not None and source in (None, "descriptions"):
+        name = args.context = "hybrid"     # as the API with env=: a house to explore means the hybrid context
     if name is not None and source not in (None, "descriptions") and source != name and name != "hybrid":
         raise ConfigError(f"expected either --context {name} or --source {source}, got both")
     if getattr(args, "map", None) is not None and name not in ("experience", "hybrid"):
-        raise ConfigError(f"expected --map only with --context experience or hybrid, got --context {name}")
+        got = "no --context" if name is None else f"--context {name}"
+        raise ConfigError(f"expected --map only with --context experience or hybrid (they explore the map; the "
+                          f"other contexts read only --objects), got {got}")
 
 
 def make_context(args: argparse.Namespace, source: str | None) -> tuple[Any, Any]:

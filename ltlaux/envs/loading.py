@@ -20,16 +20,39 @@ from __future__ import annotations
 
 import importlib
 import math
+import os
+import sys
 from collections.abc import Iterable, Mapping
+from pathlib import Path
 from typing import Any
 
 from ltlaux.errors import ConfigError
 
-__all__ = ["env_catalogue", "load_labeller", "make_env", "observed_catalogue", "parse_env_arg"]
+__all__ = ["env_catalogue", "import_from_cwd", "load_labeller", "make_env", "observed_catalogue", "parse_env_arg"]
+
+
+def import_from_cwd(module_name: str) -> Any:
+    """Import ``module_name``; a module or package of that name in the working directory is
+    found too, as ``python -m`` finds it (the ``ltlaux`` script's own path does not hold the
+    working directory, so ``--labeller my_labels:label`` next to you would otherwise fail).
+
+    >>> import_from_cwd("ltlaux.envs.labelling").__name__
+    'ltlaux.envs.labelling'
+    """
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as exc:
+        top, cwd = module_name.split(".")[0], os.getcwd()
+        here = Path(cwd, top + ".py").is_file() or Path(cwd, top, "__init__.py").is_file()
+        if exc.name != top or not here or cwd in sys.path or "" in sys.path:
+            raise
+        sys.path.insert(0, cwd)     # workers started later inherit the path
+        return importlib.import_module(module_name)
 
 
 def load_labeller(spec: str, flag: str = "--labeller") -> Any:
-    """The function named by ``module:function`` (imported with :mod:`importlib`, never evaluated).
+    """The function named by ``module:function`` (imported with :mod:`importlib`, never evaluated;
+    a module in the working directory is found, :func:`import_from_cwd`).
 
     >>> load_labeller("ltlaux.envs.labelling")
     Traceback (most recent call last):
@@ -44,7 +67,7 @@ def load_labeller(spec: str, flag: str = "--labeller") -> Any:
     if not sep or not module_name or not attr or not all(part.isidentifier() for part in attr.split(".")):
         raise ConfigError(f"expected {flag} MODULE:FUNCTION, got {spec!r}")
     try:
-        target: Any = importlib.import_module(module_name)
+        target: Any = import_from_cwd(module_name)
     except ImportError as exc:
         raise ConfigError(f"expected an importable module {module_name}, got {type(exc).__name__}: {exc}") from None
     for part in attr.split("."):
@@ -112,6 +135,12 @@ def make_env(env_id: str, kwargs: Mapping[str, Any] | Iterable[tuple[str, Any]] 
     import homegrid  # noqa: F401  (registers HomeGrid-v0, OfficeWorld-v0, CraftWorld-v0)
 
     arguments = dict(kwargs)
+    module, sep, _ = str(env_id).partition(":")
+    if sep and module:
+        try:
+            import_from_cwd(module)     # Gymnasium imports it too; this finds one in the working directory
+        except ModuleNotFoundError as exc:
+            raise ConfigError(f"expected an importable module in {env_id!r}, got {type(exc).__name__}: {exc}") from None
     try:
         env = gymnasium.make(env_id, **arguments)
     except gymnasium.error.Error as exc:

@@ -216,7 +216,8 @@ def test_cli_generate_and_clusters_take_a_context(capsys):
     (["generate", "F fridge", "--context", "experience", "--map", "m.txt"],
      "expected --objects with --map (a map's letters are defined by its objects file), got --map alone"),
     (["generate", "F fridge", "--context", "names", "--map", "m.txt", "--objects", "o.toml"],
-     "expected --map only with --context experience or hybrid, got --context names"),
+     "expected --map only with --context experience or hybrid (they explore the map; the other contexts read only "
+     "--objects), got --context names"),
     (["generate", "F fridge", "--context", "names", "--source", "masked"],
      "expected either --context names or --source masked, got both"),
     (["generate", "F fridge", "--context", "experience", "--explore-steps", "0", "--encoder", "hashing"],
@@ -228,3 +229,15 @@ def test_cli_context_errors_are_one_line(argv, message, capsys):
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.endswith(message) and "\n" not in err, err
+
+
+def test_generate_with_a_map_and_no_context_explores_it(capsys):
+    # as the API with env=: a house to explore means the hybrid context (the issue: "got --context None")
+    from ltlaux.cli import main
+
+    code = main(["generate", "F(fridge & F stove)", "--map", "homegrid/data/house.txt", "--objects",
+                 "homegrid/data/house_objects.toml", "--encoder", "hashing", "--n", "2", "--explore-steps", "2000",
+                 "--no-progress", "--json"])
+    out = capsys.readouterr()
+    assert code == 0, out.err
+    assert json.loads(out.out)["config"]["context"] == "hybrid"
