@@ -31,6 +31,7 @@ from ltlaux.envs.labelling import Labeller, info_labeller
 from ltlaux.learning import (
     EarlyAcceptanceWarning,
     NeverSatisfiedWarning,
+    UnusedNamesWarning,
     LearningCurves,
     Policy,
     PolicyBank,
@@ -56,6 +57,7 @@ __all__ = [
     "DescriptionSource",
     "EarlyAcceptanceWarning",
     "NeverSatisfiedWarning",
+    "UnusedNamesWarning",
     "EmbeddingCache",
     "Encoder",
     "EncoderError",

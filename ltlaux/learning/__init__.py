@@ -40,7 +40,7 @@ from ltlaux.learning.tabular.bank import PolicyBank, build_bank
 from ltlaux.learning.tabular.rollouts import greedy_evaluation
 from ltlaux.learning.tasks import DfaLike, EarlyAcceptanceWarning, RewardMachineLike, early_acceptance
 from ltlaux.learning.train import resume, train
-from ltlaux.learning.trainer import NeverSatisfiedWarning, Trainer
+from ltlaux.learning.trainer import NeverSatisfiedWarning, Trainer, UnusedNamesWarning
 
 __all__ = [
     "BEHAVIOURS",
@@ -49,6 +49,7 @@ __all__ = [
     "DfaLike",
     "EarlyAcceptanceWarning",
     "NeverSatisfiedWarning",
+    "UnusedNamesWarning",
     "Evaluation",
     "FORMAT_VERSION",
     "Learner",

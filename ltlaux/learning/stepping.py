@@ -111,6 +111,7 @@ class StepSource:
         if letters is not None:
             self.letters = list(letters)
         self.cache: dict[Any, int] = {}
+        self.produced: set[str] = set()            # every name the labeller gave, before projection
         self.states: Any = None                    # the trainer's TaskStates, once attached
         self.eval_envs: Any = None
         obs, info = env_call(env.reset, "reset", seed=seed)
@@ -191,6 +192,7 @@ class StepSource:
 
     def _raw_column(self, raw: Any) -> int:
         """The column of a labeller's output before the state space exists (the start letter)."""
+        self.produced.update(raw)
         letter = self._project(raw)
         if letter not in self.letters:
             self.letters.append(letter)
@@ -222,7 +224,29 @@ class StepSource:
         column = self.column(letter)
         self.letters = list(self.states.letters)
         self.cache[key] = column
+        self.produced.update(letter)
         return column
+
+    def unused_names(self, task_names: Any) -> tuple[list[str], list[str]]:
+        """``(never produced, never used)``: the tasks' propositions the labeller has not given
+        so far, and the names it gave that no task uses (sorted).
+
+        >>> import gymnasium
+        >>> from ltlaux.learning import Trainer
+        >>> from ltlaux.envs.labelling import frozen_lake_labeller
+        >>> trainer = Trainer.create(gymnasium.make("FrozenLake-v1", is_slippery=False), "F(gaol & F hole)",
+        ...                          labeller=frozen_lake_labeller, behaviour="random")
+        >>> import warnings
+        >>> with warnings.catch_warnings(record=True) as caught:
+        ...     warnings.simplefilter("always")
+        ...     trainer.advance(300)
+        >>> trainer.stepper.unused_names({"gaol", "hole"})
+        (['gaol'], ['goal'])
+        >>> print(caught[0].message)
+        task propositions the labeller never gave in 300 steps: gaol; names it gave that no task uses: goal (a typo?)
+        """
+        wanted = set(task_names)
+        return sorted(wanted - self.produced), sorted(self.produced - wanted)
 
     def cell(self, tr: Any, obs: Any) -> int:
         """The row of ``obs`` (a new one if it was never seen; the tables grow)."""

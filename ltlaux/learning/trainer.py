@@ -51,7 +51,18 @@ from ltlaux.learning.results import LearningCurves, TrainingRun
 from ltlaux.learning.sources import world_fingerprint
 from ltlaux.learning.states import TaskStates
 
-__all__ = ["NeverSatisfiedWarning", "Progress", "Trainer"]
+__all__ = ["PROBE_STEPS", "NeverSatisfiedWarning", "Progress", "Trainer", "UnusedNamesWarning"]
+
+
+#: Steps after which a run on the step route checks the labeller's names against the tasks' once.
+PROBE_STEPS = 10_000
+
+
+class UnusedNamesWarning(UserWarning):
+    """On the step route with a labeller of your own, once after :data:`PROBE_STEPS` steps (or
+    the run, if shorter): task propositions the labeller never gave (a typo such as ``gaol``
+    for ``goal``: the task can never progress on them), with the names it gave that no task
+    uses beside them."""
 
 
 class NeverSatisfiedWarning(UserWarning):
@@ -249,6 +260,11 @@ class Trainer:
             next_eval = (self.step // cfg.eval_interval + 1) * cfg.eval_interval
             n = min(cfg.chunk_steps, next_eval - self.step, until - self.step)
             self._stretch(self.rng.random((n, 2)))
+            if self.stepper is not None and not self._probed:
+                if self._probe_from is None:
+                    self._probe_from = self.step - n       # a resumed run probes its own steps
+                if self.step - self._probe_from >= PROBE_STEPS or self.step >= until:
+                    self._warn_unused_names()
             if self.step % cfg.eval_interval == 0:
                 self._record()
             if progress is not None:
@@ -303,6 +319,33 @@ class Trainer:
         warnings.warn(f"no training episode satisfied the target in {self.step:,} steps ({self.episodes:,} episodes), "
                       f"so its reward was never seen and nothing was learned for it; try {hint}",
                       NeverSatisfiedWarning, stacklevel=4)
+
+    _probed = False
+    _probe_from: int | None = None
+
+    def _warn_unused_names(self) -> None:
+        """After the first :data:`PROBE_STEPS` steps (or the run, if shorter), once: a
+        :class:`UnusedNamesWarning` when some task proposition was never given by the
+        labeller (a typo such as ``gaol``), with the names it gave that no task uses beside it
+        (the likely spelling). Extra labeller names alone are not warned about: a labeller may
+        name more than one task reads."""
+        self._probed = True
+        if self.stepper.without_propositions():
+            return                  # _warn_without_propositions says it better
+        if self.stepper.props is None:
+            return                  # automata that do not name their propositions
+        missing, unused = self.stepper.unused_names(self.stepper.props)
+        if not missing or self.stepper.own_labels:
+            return                  # extra names are harmless; an env's own labels are checked by the env
+        import warnings
+
+        def some(names: list[str]) -> str:
+            return ", ".join(names[:8]) + (f", ... ({len(names)} in all)" if len(names) > 8 else "")
+
+        text = f"task propositions the labeller never gave in {self.step:,} steps: {', '.join(missing)}"
+        text += (f"; names it gave that no task uses: {some(unused)} (a typo?)" if unused else
+                 f" (it gave {some(sorted(self.stepper.produced)) or 'no names'}; a name it does not produce?)")
+        warnings.warn(text, UnusedNamesWarning, stacklevel=4)
 
     def _warn_without_propositions(self) -> None:
         """Warn when the default labeller found no ``info["propositions"]`` at any step: every label was empty."""

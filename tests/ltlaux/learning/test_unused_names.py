@@ -1,0 +1,74 @@
+"""A task proposition the labeller never gives (a typo) is warned about once, after a short probe."""
+
+from __future__ import annotations
+
+import re
+import warnings
+
+import gymnasium
+import pytest
+
+from ltlaux.envs.labelling import frozen_lake_labeller
+from ltlaux.learning import TrainConfig, UnusedNamesWarning, train
+from ltlaux.learning.trainer import PROBE_STEPS
+
+
+def _lake():
+    return gymnasium.make("FrozenLake-v1", is_slippery=False)
+
+
+def _unused(caught):
+    return [str(w.message) for w in caught if issubclass(w.category, UnusedNamesWarning)]
+
+
+def _run(task, steps, **kw):
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        train(_lake(), task, labeller=frozen_lake_labeller, behaviour="random", steps=steps, seed=0, **kw)
+    return _unused(caught)
+
+
+def test_a_typo_is_warned_once_after_the_probe_with_the_likely_spelling():
+    got = _run("F(gaol & F hole)", 3 * PROBE_STEPS, config=TrainConfig(eval_interval=PROBE_STEPS))
+    assert got == [f"task propositions the labeller never gave in {PROBE_STEPS:,} steps: gaol; names it gave that "
+                   "no task uses: goal (a typo?)"]
+
+
+def test_a_run_shorter_than_the_probe_is_checked_at_its_end():
+    assert _run("F gaol", 500) == ["task propositions the labeller never gave in 500 steps: gaol; names it gave "
+                                   "that no task uses: goal, hole (a typo?)"]
+
+
+def test_extra_labeller_names_alone_are_fine():
+    assert _run("F goal", 2_000) == []          # the labeller also names holes; no task reads them
+
+
+def test_a_name_the_labeller_never_gives_without_a_candidate():
+    # every name it gave is used by some task: no spelling to suggest
+    got = _run("F(goal & F corner)", 500, )
+    assert got == ["task propositions the labeller never gave in 500 steps: corner; names it gave that no task "
+                   "uses: hole (a typo?)"]
+    assert _run("F(goal | hole | corner)", 500) == [
+        "task propositions the labeller never gave in 500 steps: corner (it gave goal, hole; a name it does not "
+        "produce?)"]
+
+
+def test_the_envs_own_labels_are_not_probed():
+    import homegrid
+
+    env = gymnasium.wrappers.RecordEpisodeStatistics(homegrid.make())      # a wrapper: the step route
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        train(env, "F(microwave & F stove)", behaviour="random", steps=500, seed=0, route="step")
+    assert _unused(caught) == []
+
+
+def test_the_cli_says_it_in_one_line(capsys):
+    from ltlaux.cli import main
+
+    code = main(["train", "F(gaol & F hole)", "--env", "FrozenLake-v1", "--env-arg", "is_slippery=false",
+                 "--labeller", "ltlaux.envs.labelling:frozen_lake_labeller", "--steps", "1000", "--no-progress"])
+    err = capsys.readouterr().err
+    assert code == 0
+    assert re.search(r"^ltlaux train: warning: task propositions the labeller never gave in 1,000 steps: gaol; "
+                     r"names it gave that no task uses: goal \(a typo\?\)$", err, re.M)
