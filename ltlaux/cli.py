@@ -128,9 +128,15 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _warning_printer(name: str) -> Any:
+    shown: set[str] = set()       # one line per distinct warning (the same one per seed says nothing new)
+
     def show(message: Any, category: Any, filename: str, lineno: int, file: Any = None, line: Any = None) -> None:
+        text = f"{name}: warning: {' '.join(str(message).split())}"
+        if text in shown:
+            return
+        shown.add(text)
         try:
-            print(f"{name}: warning: {' '.join(str(message).split())}", file=sys.stderr)
+            print(text, file=sys.stderr)
         except (OSError, ValueError):
             pass
     return show

@@ -36,6 +36,9 @@ def add_paper_arguments(p: argparse.ArgumentParser, *, out_default: str, fast: b
                         "cell, to the nearest 100,000: " + ("400,000 there, 300,000 with --fast)" if fast else
                                                              "300,000 there)"))
     p.add_argument("--eval-interval", type=int_at_least(1), default=None, help="steps between greedy evaluations")
+    p.add_argument("--eval-episodes", type=int_at_least(1), default=None, metavar="N",
+                   help="greedy rollouts per task at each evaluation, curves and claims from their mean (default 1 "
+                        "where the env is known deterministic, else 10)")
     p.add_argument("--n-aux", type=int, default=20, help="auxiliary tasks per condition (default 20)")
     p.add_argument("--task", default=None, help="target task (default: the paper's food task)")
     p.add_argument("--conditions", default=None,
@@ -84,7 +87,7 @@ def config_from_args(args: argparse.Namespace) -> Any:
     changes: dict[str, Any] = {"base_seed": args.base_seed, "n_aux": args.n_aux, "names_only": args.names_only,
                                "map_path": args.map, "objects_path": args.objects, "scale": args.scale,
                                "overrides": list(args.override)}
-    for name in ("seeds", "steps", "eval_interval", "task", "epsilon", "alpha", "gamma", "horizon", "q_init",
+    for name in ("seeds", "steps", "eval_interval", "eval_episodes", "task", "epsilon", "alpha", "gamma", "horizon", "q_init",
                  "context", "explore_steps"):
         value = getattr(args, name, None)
         if value is not None:

@@ -79,6 +79,9 @@ def register(subparsers: Any) -> None:
     p.add_argument("--horizon", type=int_at_least(1), default=None, help=f"episode length limit (default {_DEFAULTS.horizon})")
     p.add_argument("--eval-interval", type=int_at_least(1), default=None,
                    help=f"steps between greedy evaluations (default {_DEFAULTS.eval_interval})")
+    p.add_argument("--eval-episodes", type=int_at_least(1), default=None, metavar="N",
+                   help="greedy rollouts per task at each evaluation, the curves holding their mean (default 1 "
+                        "where the env is known deterministic, else 10)")
     p.add_argument("--env", dest="env_id", default=None, metavar="ENV_ID",
                    help="a registered Gymnasium environment (gymnasium.make(ENV_ID)) instead of the house")
     p.add_argument("--env-arg", action="append", default=[], metavar="KEY=VALUE",
@@ -126,7 +129,7 @@ def _config(args: argparse.Namespace) -> Any:
     """
     from ltlaux.errors import ConfigError
 
-    names = ["steps", "seed", "gamma", "epsilon", "horizon", "eval_interval"]
+    names = ["steps", "seed", "gamma", "epsilon", "horizon", "eval_interval", "eval_episodes"]
     if getattr(args, "learner", None) == "deep":
         for name in _TABULAR_ONLY:
             if getattr(args, name, None) is not None:
@@ -134,9 +137,9 @@ def _config(args: argparse.Namespace) -> Any:
                                   f"got {getattr(args, name)}")
         from ltlaux.learning.deep.config import DeepConfig
 
-        return DeepConfig(**{n: getattr(args, n) for n in names if getattr(args, n) is not None})
+        return DeepConfig(**{n: getattr(args, n) for n in names if getattr(args, n, None) is not None})
     names += ["alpha", "q_init"]
-    return TrainConfig(**{n: getattr(args, n) for n in names if getattr(args, n) is not None})
+    return TrainConfig(**{n: getattr(args, n) for n in names if getattr(args, n, None) is not None})
 
 
 def load_labeller(spec: str) -> Any:

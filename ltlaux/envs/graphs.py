@@ -23,7 +23,41 @@ import numpy as np
 
 from ltlaux.envs.labelling import as_letter, label_step, resolve_labeller
 
-__all__ = ["TransitionGraph", "exact_graph"]
+__all__ = ["TransitionGraph", "exact_graph", "known_deterministic"]
+
+#: Wrappers that leave the dynamics alone (Gymnasium's own of ``make``, and episode statistics).
+_PASSIVE_WRAPPERS = frozenset({"TimeLimit", "OrderEnforcing", "PassiveEnvChecker", "RecordEpisodeStatistics"})
+
+
+def known_deterministic(env: Any) -> bool:
+    """Whether ``env``'s episodes are known to be the same for the same actions: one start and
+    one outcome per action, read from its exact dynamics (homegrid's ``World`` arrays, a
+    toy-text ``P`` with ``initial_state_distrib``), under no wrapper that may change them.
+    ``False`` means stochastic *or unknown*; the greedy evaluation then averages rollouts.
+
+    >>> import gymnasium
+    >>> from ltlaux.envs.examples import line_world
+    >>> known_deterministic(line_world(3)), known_deterministic(gymnasium.make("FrozenLake-v1", is_slippery=False))
+    (True, True)
+    >>> known_deterministic(gymnasium.make("FrozenLake-v1")), known_deterministic(gymnasium.make("Taxi-v4"))
+    (False, False)
+    """
+    layer = env
+    while layer is not getattr(layer, "unwrapped", layer) and hasattr(layer, "env"):
+        if type(layer).__name__ not in _PASSIVE_WRAPPERS:
+            return False
+        layer = layer.env
+    base = getattr(env, "unwrapped", env)
+    world = getattr(base, "world", base)
+    if hasattr(world, "next_cell") and hasattr(world, "start"):
+        return True
+    table, starts = getattr(base, "P", None), getattr(base, "initial_state_distrib", None)
+    if not isinstance(table, dict) or not table or starts is None:
+        return False
+    if int(np.count_nonzero(np.asarray(starts))) != 1:
+        return False
+    return all(len(outcomes) == 1 or float(outcomes[0][0]) == 1.0
+               for actions in table.values() for outcomes in actions.values())
 
 
 @dataclass(frozen=True)

@@ -248,7 +248,8 @@ class PaperConfig:
         from ltlaux.learning.deep.config import DeepConfig
 
         return DeepConfig(gamma=tcfg.gamma, epsilon=tcfg.epsilon, horizon=tcfg.horizon, steps=tcfg.steps,
-                          eval_interval=tcfg.eval_interval, seed=tcfg.seed, **PAPER_DEEP)
+                          eval_interval=tcfg.eval_interval, eval_episodes=tcfg.eval_episodes, seed=tcfg.seed,
+                          **PAPER_DEEP)
 
     def with_changes(self, **changes: Any) -> PaperConfig:
         """A copy with some fields changed; TrainConfig fields (``steps``, ``q_init``...) go to ``train``.

@@ -129,7 +129,8 @@ def run_one(condition: str, seed: int, aux: Sequence[str], config: PaperConfig) 
     run = trainer.result(seconds)
     # Where optima are unknown the curves are the greedy rollouts' discounted returns.
     known = run.optimum_known
-    train = lcfg.to_dict() if config.learner == "tabular" else {**lcfg.to_dict(), "learner": "deep"}
+    # the settings the run used: eval_episodes and the horizon as the trainer resolved them
+    train = trainer.config.to_dict() if config.learner == "tabular" else {**trainer.config.to_dict(), "learner": "deep"}
     return record_from_curves(
         condition, seed, task, aux, config, env, behaviour=behaviour, train=train, steps=run.curves.steps,
         success=run.curves.success, normalised=run.curves.normalised_return if known else run.curves.returns,

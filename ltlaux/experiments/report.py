@@ -226,6 +226,26 @@ def settings_text(cfg: PaperConfig) -> str:
     return text
 
 
+def rollouts_note(results: PaperResults) -> str | None:
+    """How many greedy rollouts each curve point is, when more than one (a stochastic or
+    unknown env: ``eval_episodes``, recorded per run).
+
+    >>> from ltlaux.experiments.examples import toy_results
+    >>> r = toy_results(); rollouts_note(r) is None
+    True
+    >>> for run in r.runs:
+    ...     run.train["eval_episodes"] = 10
+    >>> rollouts_note(r)
+    'greedy curve points (target reward, aux success) are means of 10 rollouts per task (the env is stochastic or not known to be deterministic; --eval-episodes)'
+    """
+    counts = sorted({int(r.train.get("eval_episodes") or 1) for r in results.runs})
+    if counts in ([], [1]):
+        return None
+    n = " to ".join(str(c) for c in (counts[0], counts[-1]) if c) if len(counts) > 1 else str(counts[0])
+    return (f"greedy curve points (target reward, aux success) are means of {n} rollouts per task (the env is "
+            "stochastic or not known to be deterministic; --eval-episodes)")
+
+
 def never_satisfied_note(results: PaperResults) -> str | None:
     """One line when, in some seeds of a condition whose behaviour follows the target
     (ours, baseline 2, target alone: epsilon-greedy on it), no training episode satisfied the
@@ -240,8 +260,7 @@ def never_satisfied_note(results: PaperResults) -> str | None:
     >>> print(never_satisfied_note(r))  # doctest: +NORMALIZE_WHITESPACE
     no training episode satisfied the target in 2 of 2 seeds of ours, 2 of 2 of baseline 2, 2 of 2 of target alone
     (2,000 steps each): the target's reward was never seen, so nothing was learned for it; try more steps
-    (--steps) or an optimistic start (--q-init 0.001: epsilon-greedy exploration then tries untried actions
-    first; docs/claims.md)
+    (--steps) or a larger --q-init than 0.001 (docs/claims.md)
     """
     names = {"ours": "ours", "baseline2": "baseline 2", "single": "target alone"}
     parts = []
@@ -303,6 +322,9 @@ def format_summary(results: PaperResults) -> str:
     if cfg.env_id is not None:
         lines.append(f"environment {cfg.env_id}" + (f" {dict(cfg.env_args)}" if cfg.env_args else "")
                      + (f", labeller {cfg.labeller}" if cfg.labeller else ""))
+    rollouts = rollouts_note(results)
+    if rollouts:
+        lines.append(rollouts)
     discovered = any(r.context_steps and r.condition == "baseline2" for r in results.runs)
     if discovered:
         lines.append(f"the env has no object catalogue: the objects are the propositions an exploration of "

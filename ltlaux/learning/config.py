@@ -27,7 +27,10 @@ from typing import Any, ClassVar, TypeVar
 from ltlaux._check import check_int
 from ltlaux.errors import ConfigError
 
-__all__ = ["BEHAVIOURS", "RunConfig", "TrainConfig", "check_real"]
+__all__ = ["BEHAVIOURS", "STOCHASTIC_EVAL_EPISODES", "RunConfig", "TrainConfig", "check_real"]
+
+#: Greedy rollouts per task and evaluation where the env may be stochastic (``eval_episodes=None``).
+STOCHASTIC_EVAL_EPISODES = 10
 
 #: The behaviour policies both learners know (:mod:`ltlaux.learning.behaviour`).
 BEHAVIOURS: tuple[str, ...] = ("epsilon-greedy", "random", "round-robin")
@@ -65,7 +68,12 @@ class RunConfig:
       (>= 1) and at the final step;
     - ``seed``: seed of the run's ``numpy.random.Generator`` (>= 0);
     - ``chunk_steps``: steps between two returns to the loop (>= 1): progress, Ctrl-C and
-      checkpoints happen at the ends of these stretches.
+      checkpoints happen at the ends of these stretches;
+    - ``eval_episodes``: greedy rollouts per task at each evaluation (>= 1), the curves
+      holding their mean; ``None`` (the default) is 1 where the env's dynamics are known to
+      be deterministic (the array route, a toy-text ``P`` with one outcome per action) and
+      :data:`STOCHASTIC_EVAL_EPISODES` elsewhere (a stochastic or unknown env on the step
+      route, where one rollout is one sample of a success rate).
 
     >>> issubclass(TrainConfig, RunConfig), TrainConfig().replace(steps=10).steps
     (True, 10)
@@ -81,6 +89,7 @@ class RunConfig:
     eval_interval: int
     seed: int
     chunk_steps: int
+    eval_episodes: int | None
 
     def check_shared(self) -> None:
         """Check the fields every learner has (called by each subclass's ``__post_init__``).
@@ -97,6 +106,8 @@ class RunConfig:
         check_int("eval_interval", self.eval_interval, 1)
         check_int("seed", self.seed, 0)
         check_int("chunk_steps", self.chunk_steps, 1)
+        if self.eval_episodes is not None:
+            check_int("eval_episodes", self.eval_episodes, 1)
 
     def epsilon_at(self, step: int) -> float:
         """The behaviour's exploration rate at ``step`` (constant unless the learner schedules it).
@@ -132,7 +143,7 @@ class RunConfig:
         >>> TrainConfig.from_dict({"stepz": 5})
         Traceback (most recent call last):
         ...
-        ltlaux.errors.ConfigError: expected a TrainConfig field (alpha, gamma, epsilon, q_init, horizon, steps, eval_interval, seed, chunk_steps), got 'stepz'
+        ltlaux.errors.ConfigError: expected a TrainConfig field (alpha, gamma, epsilon, q_init, horizon, steps, eval_interval, seed, chunk_steps, eval_episodes), got 'stepz'
         """
         names = [f.name for f in dataclasses.fields(cls)]  # type: ignore[arg-type]
         for key in data:
@@ -172,6 +183,7 @@ class TrainConfig(RunConfig):
     eval_interval: int = 5_000
     seed: int = 0
     chunk_steps: int = 100_000
+    eval_episodes: int | None = None
 
     def __post_init__(self) -> None:
         check_real("alpha", self.alpha, lambda v: 0.0 < v <= 1.0, "in (0, 1]")

@@ -69,7 +69,7 @@ def save_trainer(trainer: Any, path: str | os.PathLike[str]) -> None:
         "visits_current": trainer.visits_current,
         "visits_last": trainer.visits_last,
         "curve_steps": np.array(trainer.curve_steps, dtype=np.int64),
-        "curve_success": np.array(trainer.curve_success, dtype=bool).reshape(n, -1),
+        "curve_success": np.array(trainer.curve_success, dtype=np.float64).reshape(n, -1),
         "curve_returns": np.array(trainer.curve_returns, dtype=np.float64).reshape(n, -1),
         "curve_normalised": np.array(trainer.curve_normalised, dtype=np.float64).reshape(n, -1),
         "curve_lengths": np.array(trainer.curve_lengths, dtype=np.int64).reshape(n, -1),

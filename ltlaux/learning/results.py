@@ -23,15 +23,17 @@ __all__ = ["LearningCurves", "Run", "TrainingRun"]
 @dataclass(frozen=True)
 class LearningCurves:
     """Greedy evaluations during a run: at ``steps[i]`` (``int64 (E,)``), per task
-    ``success[i, t]`` (``bool (E, T)``), ``normalised_return[i, t]`` (``float64``, ``nan``
-    for a task without optimum), ``returns[i, t]`` (discounted) and ``lengths[i, t]``
-    (steps of the greedy rollout; the horizon when it failed, 0 when decided at the start).
+    ``success[i, t]`` (``float64 (E, T)``: the share of the ``config.eval_episodes`` greedy
+    rollouts that succeeded, 0 or 1 with one), ``normalised_return[i, t]`` (``float64``,
+    ``nan`` for a task without optimum), ``returns[i, t]`` (discounted) and ``lengths[i, t]``
+    (steps of the greedy rollout, their rounded mean with several; the horizon when it
+    failed, 0 when decided at the start); with several rollouts, returns are their means.
 
     >>> from ltlaux.envs.examples import line_world
     >>> from ltlaux.learning import TrainConfig, train
     >>> curves = train(line_world(3), "F goal", config=TrainConfig(steps=200, eval_interval=100)).curves
     >>> curves.steps.tolist(), curves.success[:, 0].tolist(), curves.normalised_return[:, 0].tolist()
-    ([0, 100, 200], [False, True, True], [0.0, 1.0, 1.0])
+    ([0, 100, 200], [0.0, 1.0, 1.0], [0.0, 1.0, 1.0])
     """
 
     steps: np.ndarray
@@ -51,7 +53,7 @@ class LearningCurves:
         """
         out = {
             "steps": self.steps.tolist(),
-            "success": self.success.astype(bool).tolist(),
+            "success": np.asarray(self.success, dtype=np.float64).tolist(),
             "normalised_return": [[None if np.isnan(v) else float(v) for v in row] for row in self.normalised_return],
             "returns": [[None if np.isnan(v) else float(v) for v in row] for row in self.returns],
         }
@@ -66,7 +68,9 @@ class TrainingRun:
 
     - ``tasks``: task formulas as text, target first; ``behaviour``, ``config``, ``seed``;
     - ``curves``: :class:`LearningCurves`;
-    - ``final_success``: greedy success of each task at the end (tuple of bool, task order);
+    - ``final_success``: greedy success of each task at the end (tuple of bool, task order;
+      with ``config.eval_episodes`` > 1 rollouts, success in at least half of them), and
+      ``final_success_rate`` the share of the rollouts that succeeded;
     - ``final_normalised_return``: the same for the normalised return;
     - ``optimal_steps`` / ``optimal_return``: the BFS optimum of each task from the start;
     - ``bank``: the tasks' merged automaton states: the
@@ -130,6 +134,7 @@ class TrainingRun:
     final_steps: tuple[int, ...] = ()
     stats: dict[str, Any] = field(default_factory=dict)
     model: Any = None
+    final_success_rate: tuple[float, ...] = ()
 
     @property
     def optimal_success(self) -> tuple[bool, ...]:
@@ -177,6 +182,7 @@ class TrainingRun:
                 {
                     "formula": f,
                     "final_success": bool(s),
+                    "final_success_rate": float(rate),
                     "final_normalised_return": None if np.isnan(r) else float(r),
                     "final_steps": None if n is None else int(n),
                     "optimal_steps": int(d) if self.optimum_known and d >= 0 else None,
@@ -184,8 +190,9 @@ class TrainingRun:
                     "satisfiable": bool(d >= 0) if self.optimum_known else None,
                     "optimal": bool(k) if self.optimum_known and d > 0 else None,
                 }
-                for f, s, r, n, d, v, k in zip(
-                    self.tasks, self.final_success, self.final_normalised_return, steps, self.optimal_steps,
+                for f, s, rate, r, n, d, v, k in zip(
+                    self.tasks, self.final_success, self.final_success_rate or tuple(map(float, self.final_success)),
+                    self.final_normalised_return, steps, self.optimal_steps,
                     self.optimal_return, self.optimal_success or (False,) * len(self.tasks)
                 )
             ],

@@ -40,7 +40,7 @@ def resolve_learner(learner: str | None, config: RunConfig | None) -> tuple[str,
     """The learner's name and its configuration: ``learner`` if given, else the config's type.
 
     >>> resolve_learner(None, None)
-    ('tabular', TrainConfig(alpha=0.1, gamma=0.99, epsilon=0.1, q_init=0.0, horizon=1000, steps=200000, eval_interval=5000, seed=0, chunk_steps=100000))
+    ('tabular', TrainConfig(alpha=0.1, gamma=0.99, epsilon=0.1, q_init=0.0, horizon=1000, steps=200000, eval_interval=5000, seed=0, chunk_steps=100000, eval_episodes=None))
     >>> resolve_learner("deep", None)[1].batch_size
     256
     >>> resolve_learner("deep", TrainConfig())
@@ -146,6 +146,12 @@ def create(
     limit = time_limit(env)
     if limit is not None and limit < config.horizon:   # the env's TimeLimit is honoured on both routes
         config = config.replace(horizon=limit)
+    if config.eval_episodes is None:                   # one rollout is exact only where episodes cannot differ
+        from ltlaux.envs.graphs import known_deterministic
+        from ltlaux.learning.config import STOCHASTIC_EVAL_EPISODES
+
+        exact = world is not None or known_deterministic(env)
+        config = config.replace(eval_episodes=1 if exact else STOCHASTIC_EVAL_EPISODES)
     formulas = [task_formula(target)] + [task_formula(t) for t in aux_tasks]
     dfas = [automaton_of(f) for f in formulas]
     stepper = None

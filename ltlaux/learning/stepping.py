@@ -389,7 +389,24 @@ class StepSource:
     # -- evaluation --------------------------------------------------------------------------
 
     def greedy_rollouts(self, tr: Any) -> Evaluation:
-        """One greedy episode per task, all tasks at once on deep copies of the env (ties: lowest action)."""
+        """``config.eval_episodes`` greedy episodes per task, all tasks at once on deep copies of
+        the env (ties: lowest action); success, return and length are their means."""
+        rounds = int(tr.config.eval_episodes or 1)
+        first = self._greedy_round(tr)
+        if rounds == 1:
+            return first
+        success, returns, lengths = first.success.astype(np.float64), first.returns.copy(), first.lengths.astype(np.float64)
+        for _ in range(rounds - 1):
+            e = self._greedy_round(tr)
+            success += e.success
+            returns += e.returns
+            lengths += e.lengths
+        returns /= rounds
+        return Evaluation(success=success / rounds, returns=returns, normalised=normalised(returns, tr.optimum),
+                          lengths=np.rint(lengths / rounds).astype(np.int64))
+
+    def _greedy_round(self, tr: Any) -> Evaluation:
+        """One greedy episode per task, all tasks at once on deep copies of the env."""
         num_tasks = len(tr.bank.task_start)
         success = np.zeros(num_tasks, dtype=bool)
         returns = np.zeros(num_tasks, dtype=np.float64)

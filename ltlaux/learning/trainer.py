@@ -367,7 +367,7 @@ class Trainer:
         steps, success, returns, normalised, lengths = columns
         curves = LearningCurves(
             steps=np.array(steps, dtype=np.int64),
-            success=np.array(success, dtype=bool),
+            success=np.array(success, dtype=np.float64),
             normalised_return=np.array(normalised, dtype=np.float64),
             returns=np.array(returns, dtype=np.float64),
             lengths=np.array(lengths, dtype=np.int64),
@@ -380,7 +380,8 @@ class Trainer:
             config=self.config,
             seed=self.seed,
             curves=curves,
-            final_success=tuple(bool(x) for x in final.success),
+            final_success=tuple(bool(x >= 0.5) for x in final.success),
+            final_success_rate=tuple(float(x) for x in final.success),
             final_normalised_return=tuple(float(x) for x in final.normalised),
             optimal_steps=tuple(int(x) for x in self.optimum.steps),
             optimal_return=tuple(float(x) for x in self.optimum.value),

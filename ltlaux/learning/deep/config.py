@@ -82,6 +82,7 @@ class DeepConfig(RunConfig):
     relabel: str = "all"
     double: bool = True
     chunk_steps: int = 1_000
+    eval_episodes: int | None = None
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "hidden", tuple(self.hidden))
