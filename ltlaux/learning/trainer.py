@@ -229,8 +229,11 @@ class Trainer:
             return self.stepper.greedy_rollouts(self)
         return self.learner.greedy_rollouts(self)
 
+    _last_eval: tuple[int, Evaluation] | None = None
+
     def _record(self) -> None:
         e = self.greedy_rollouts()
+        self._last_eval = (self.step, e)
         self.curve_steps.append(self.step)
         self.curve_success.append(e.success)
         self.curve_returns.append(e.returns)
@@ -360,7 +363,9 @@ class Trainer:
         """The :class:`TrainingRun` as of now (adds a final evaluation off the grid)."""
         columns = [list(self.curve_steps), list(self.curve_success), list(self.curve_returns),
                    list(self.curve_normalised), list(self.curve_lengths)]
-        final = self.greedy_rollouts()
+        # the evaluation of this step if the curve has it (on a stochastic env a second one would differ)
+        final = self._last_eval[1] if self._last_eval is not None and self._last_eval[0] == self.step else \
+            self.greedy_rollouts()
         if columns[0][-1] != self.step:
             for column, value in zip(columns, (self.step, final.success, final.returns, final.normalised, final.lengths)):
                 column.append(value)
