@@ -9,6 +9,7 @@
 from __future__ import annotations
 
 import argparse
+import sys
 from typing import Any
 
 from ltlaux._moved import getattr_for
@@ -63,6 +64,9 @@ def add_paper_arguments(p: argparse.ArgumentParser, *, out_default: str, fast: b
     p.add_argument("--scale", type=int, default=1,
                    help="blow every cell of the house up to a KxK block (costlier exploration; default 1)")
     p.add_argument("--out", default=out_default, help=f"output folder (default {out_default})")
+    p.add_argument("--resume", metavar="DIR", default=None,
+                   help="continue the experiment saved in DIR/partial.json (every finished run is saved there as "
+                        "it ends; Ctrl-C says so), writing the outputs into DIR")
     p.add_argument("--jobs", type=int, default=2, help="worker processes for joblib (>= 1, default 2)")
     p.add_argument("--dask", metavar="ADDRESS", default=None, help="run the seeds on this Dask scheduler")
     p.add_argument("--serial", action="store_true", help="run in this process (no workers)")
@@ -120,6 +124,72 @@ def config_from_args(args: argparse.Namespace) -> Any:
     return cfg
 
 
+#: The flags that define an experiment, with their defaults: ``--resume`` takes them from the saved file.
+_CONFIG_FLAGS: dict[str, Any] = {
+    "seeds": None, "base_seed": 0, "steps": None, "eval_interval": None, "eval_episodes": None, "n_aux": 20,
+    "task": None, "conditions": None, "epsilon": None, "alpha": None, "gamma": None, "horizon": None,
+    "q_init": None, "override": [], "names_only": False, "context": None, "explore_steps": None, "map": None,
+    "objects": None, "scale": 1, "fast": False, "learner": "tabular", "env_id": None, "env_arg": [],
+    "labeller": None, "wrappers": [], "check_tasks": True, "best_vs_best": None,
+}
+
+
+def _resumed(args: argparse.Namespace) -> tuple[Any, Any, Any]:
+    """The configuration, auxiliary tasks and finished runs of ``--resume DIR``; a flag that
+    would change the experiment is refused by name."""
+    from ltlaux.errors import ConfigError
+    from ltlaux.experiments.partial import read_partial
+
+    for name, default in _CONFIG_FLAGS.items():
+        value = getattr(args, name, default)
+        if value != default and not (name == "fast" and getattr(args, "command", "") == "demo"):
+            flag = "--" + {"env_id": "env", "wrappers": "wrapper"}.get(name, name).replace("_", "-")
+            raise ConfigError(f"expected no {flag} with --resume (the saved experiment's settings are used), "
+                              f"got {value!r}")
+    return read_partial(args.resume)
+
+
+def _run_saving(args: argparse.Namespace, cfg: Any, backend: str) -> Any:
+    """``run_paper`` writing every finished run to ``OUT/partial.json``; on Ctrl-C or SIGTERM
+    say how many runs are saved and how to continue, and return ``None``."""
+    import signal
+    from pathlib import Path
+
+    from ltlaux.experiments.paper import run_paper
+    from ltlaux.experiments.partial import PARTIAL_NAME
+
+    out = Path(args.out)
+    aux_sets, done = None, ()
+    if getattr(args, "resume", None) is not None:
+        _, aux_sets, done = _resumed(args)
+    out.mkdir(parents=True, exist_ok=True)
+    partial = out / PARTIAL_NAME
+    total = cfg.seeds * len(cfg.conditions)
+
+    def on_term(signum: int, frame: Any) -> None:
+        raise KeyboardInterrupt
+
+    previous = signal.signal(signal.SIGTERM, on_term)
+    try:
+        results = run_paper(cfg, backend=backend, n_jobs=args.jobs, address=args.dask,
+                            progress=not args.no_progress, aux_sets=aux_sets, save_to=partial, done=done)
+    except KeyboardInterrupt:
+        from ltlaux.experiments.partial import read_partial
+
+        try:
+            saved = len(read_partial(out)[2])
+        except Exception:  # noqa: BLE001 - interrupted before the first save: nothing to resume
+            print("ltlaux experiment: interrupted before any run finished, nothing saved", file=sys.stderr)
+            return None
+        print(f"ltlaux experiment: interrupted: {saved} of {total} runs saved in {partial}; continue with: "
+              f"ltlaux experiment paper --resume {out}", file=sys.stderr)
+        return None
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+    partial.unlink(missing_ok=True)        # every run is in runs.json now
+    return results
+
+
 def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
     """Check the flags, run the sweep, write its outputs and print the summary (or JSON); return the exit code.
 
@@ -141,6 +211,10 @@ def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
     from ltlaux.experiments.report import finite_json, format_summary, write_outputs
 
     check_arguments(args)
+    if getattr(args, "resume", None) is not None:
+        args.out = args.resume              # the outputs go beside the saved runs
+        if cfg is None:
+            cfg = _resumed(args)[0]
     if cfg is None:
         cfg = config_from_args(args)
     if args.no_progress or args.json:
@@ -156,8 +230,9 @@ def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
                               progress=not args.no_progress)
         results = tuning.results
     else:
-        results = run_paper(cfg, backend=backend, n_jobs=args.jobs, address=args.dask,
-                            progress=not args.no_progress)
+        results = _run_saving(args, cfg, backend)
+        if results is None:
+            return 130
     files = write_outputs(results, args.out)
     if args.json:
         payload = finite_json(results.to_dict())

@@ -29,6 +29,7 @@ non-finite numbers are written as ``null``.
 
 from __future__ import annotations
 
+import os
 import time
 from collections.abc import Sequence
 from typing import Any
@@ -343,12 +344,17 @@ def run_paper(
     progress: bool = True,
     encoder: Any = None,
     aux_sets: dict[int, dict[str, list[str]]] | None = None,
+    save_to: str | os.PathLike[str] | None = None,
+    done: Sequence[RunRecord] = (),
 ) -> PaperResults:
     """Generate the auxiliary tasks, then run every (condition, seed) in parallel.
 
     ``backend`` is ``"serial"``, ``"joblib"`` (``n_jobs`` processes) or ``"dask"``
     (``address`` of a scheduler); the results are the same on every backend.
-    ``aux_sets`` (from :func:`auxiliary_sets`) skips generation.
+    ``aux_sets`` (from :func:`auxiliary_sets`) skips generation. With ``save_to`` the
+    experiment so far is written there after every finished run
+    (:mod:`ltlaux.experiments.partial`); ``done`` are runs already finished (read back
+    from such a file), which are not run again.
 
     >>> from ltlaux.generation.embeddings import HashingEncoder
     >>> cfg = PaperConfig(seeds=1, n_aux=2, conditions=("ours", "single")).with_changes(steps=2_000, eval_interval=1_000)
@@ -362,10 +368,25 @@ def run_paper(
     if aux_sets is None:
         aux_sets = auxiliary_sets(cfg, encoder=encoder)
     t1 = time.perf_counter()
-    jobs = [dict(condition=c, seed=s, aux=_aux_for(c, aux_sets[s]), config=cfg)
-            for s in cfg.seed_list for c in cfg.conditions]
-    runs = run_jobs(run_one, jobs, backend=backend, n_jobs=n_jobs, address=address,
-                    progress=progress, desc="paper runs")
+    finished = {(r.condition, r.seed): r for r in done}
+    keys = [(c, s) for s in cfg.seed_list for c in cfg.conditions]
+    todo = [k for k in keys if k not in finished]
+    jobs = [dict(condition=c, seed=s, aux=_aux_for(c, aux_sets[s]), config=cfg) for c, s in todo]
+
+    def save(i: int, record: RunRecord) -> None:
+        finished[todo[i]] = record
+        if save_to is not None:
+            from ltlaux.experiments.partial import write_partial
+
+            write_partial(save_to, cfg, aux_sets, [finished[k] for k in keys if k in finished])
+
+    if save_to is not None and todo:        # the tasks are saved before the first run ends
+        from ltlaux.experiments.partial import write_partial
+
+        write_partial(save_to, cfg, aux_sets, [finished[k] for k in keys if k in finished])
+    run_jobs(run_one, jobs, backend=backend, n_jobs=n_jobs, address=address,
+             progress=progress, desc="paper runs", on_result=save)
+    runs = [finished[k] for k in keys]
     t2 = time.perf_counter()
     seconds = {"generate": t1 - t0, "train": t2 - t1, "total": t2 - t0,
                "train_run_median": float(np.median([r.seconds for r in runs]))}

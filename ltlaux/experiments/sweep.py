@@ -25,8 +25,12 @@ def run_jobs(
     address: str | None = None,
     progress: bool = True,
     desc: str = "runs",
+    on_result: Callable[[int, Any], None] | None = None,
 ) -> list[Any]:
     """Apply ``fn(**job)`` to every job and return the results in job order.
+
+    ``on_result(i, result)`` is called in this process as each job finishes (in the order
+    they finish), e.g. to save it.
 
     ``backend`` is ``"serial"``, ``"joblib"`` (processes, ``n_jobs`` workers) or
     ``"dask"`` (``address`` of a scheduler, or a ``distributed.Client``-compatible
@@ -48,6 +52,8 @@ def run_jobs(
         if backend == "serial" or len(jobs) <= 1:
             for i, job in enumerate(jobs):
                 results[i] = fn(**job)
+                if on_result is not None:
+                    on_result(i, results[i])
                 bar.update(1)
         elif backend == "joblib":
             from joblib import Parallel, delayed
@@ -57,6 +63,8 @@ def run_jobs(
             )
             for i, value in indexed:
                 results[i] = value
+                if on_result is not None:
+                    on_result(i, value)
                 bar.update(1)
         else:
             from distributed import Client, as_completed
@@ -66,6 +74,8 @@ def run_jobs(
                 for future in as_completed(futures):
                     i, value = future.result()
                     results[i] = value
+                    if on_result is not None:
+                        on_result(i, value)
                     bar.update(1)
     finally:
         bar.close()

@@ -428,7 +428,7 @@ class StepSource:
         u = np.empty(num_tasks, dtype=np.int64)
         obs: list[Any] = [None] * num_tasks
         for t in range(num_tasks):
-            obs[t], info = self.eval_envs[t].reset()
+            obs[t], info = env_call(self.eval_envs[t].reset, "reset")
             l = self.letter(obs[t], info)
             start = tr.bank.task_start if l == self.start_letter else tr.bank.start_states(tr.bank.letters[l])
             u[t] = int(start[t])
@@ -442,7 +442,11 @@ class StepSource:
             rows = np.array([_row(self.cells.get(obs[t])) for t in idx.tolist()], dtype=np.int64)
             actions = tr.learner.greedy([obs[t] for t in idx.tolist()], rows, u[idx])
             for t, act in zip(idx.tolist(), actions.tolist()):
-                o, r, terminated, truncated, info = self.eval_envs[t].step(int(act))
+                try:
+                    o, r, terminated, truncated, info = self.eval_envs[t].step(int(act))
+                except Exception as exc:  # noqa: BLE001 - the env's own error, in one line
+                    raise EnvError(f"the env's step raised {type(exc).__name__}: {exc} (action {int(act)}, "
+                                   "greedy evaluation)") from exc
                 obs[t] = o
                 l = self.letter(o, info, r, terminated)
                 states = tr.bank
