@@ -78,6 +78,20 @@ def _value(action: argparse.Action) -> st.SearchStrategy:
         return st.sampled_from(["house", "moon", "craft", "house,taxi", "", ",", "office, doorkey"])
     if name == "craft_map":
         return cli_paths(str(ROOT))
+    if name == "env_id":
+        return st.sampled_from(["FrozenLake-v1", "CliffWalking-v1", "NoSuchEnv-v0", "nosuchmodule:Env-v0",
+                                "CartPole-v1", "tests.ltlaux.envs.flaky:Flaky-v0", ""])
+    if name == "env_arg":
+        return st.sampled_from(["is_slippery=false", "map_name=9x9", "max_episode_steps=-5", "desc=['SG']",
+                                "slippery", "=1", "fail_step=true", "fail_reset=true"])
+    if name == "labeller":
+        return st.sampled_from(["ltlaux.envs.labelling:frozen_lake_labeller", "ltlaux.envs.toy_text:frozen_lake_places",
+                                "tests.ltlaux.commands.labellers:raises", "tests.ltlaux.commands.labellers:ints",
+                                "tests.ltlaux.commands.labellers:nothing", "tests.ltlaux.commands.labellers:one",
+                                "os:sep", "no_such_module_xyz:f", "x"])
+    if name == "wrappers":
+        return st.sampled_from(["gymnasium.wrappers:RecordEpisodeStatistics", "ltlaux.envs.minigrid:MinigridState",
+                                "os:sep", "x"])
     if name == "conditions":
         return st.sampled_from(["ours", "single", "ours,single", "nope", ",", "baseline1, baseline2"])
     return st.sampled_from(["x", "", "F fridge", "1"])
@@ -132,6 +146,10 @@ def budget(argv: list[str]) -> list[str]:
         argv = _cap(argv, "--aux-from-generate", 3)
         argv = _cap(argv, "--aux-random", 3)
         argv = _cap(argv, "--checkpoint-every", 10**6, low=500)
+        argv = _cap(argv, "--eval-episodes", 3)
+        if "--explore-steps" not in argv:
+            argv = argv + ["--explore-steps", "300"]       # an env without a catalogue is explored for its objects
+        argv = _cap(argv, "--explore-steps", 1000)
         argv = [w for w in argv if w != "minilm"] + ["--encoder", "hashing"]
     if command in ("generate", "clusters"):
         argv = [w for w in argv if w != "minilm"] + ["--encoder", "hashing"]
