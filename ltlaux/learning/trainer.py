@@ -266,7 +266,7 @@ class Trainer:
             if self.stepper is not None and not self._probed:
                 if self._probe_from is None:
                     self._probe_from = self.step - n       # a resumed run probes its own steps
-                if self.step - self._probe_from >= PROBE_STEPS or self.step >= until:
+                if self.step - self._probe_from >= PROBE_STEPS or self.step >= max(until, self.config.steps):
                     self._warn_unused_names()
             if self.step % cfg.eval_interval == 0:
                 self._record()

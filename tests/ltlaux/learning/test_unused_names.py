@@ -72,3 +72,16 @@ def test_the_cli_says_it_in_one_line(capsys):
     assert code == 0
     assert re.search(r"^ltlaux train: warning: task propositions the labeller never gave in 1,000 steps: gaol; "
                      r"names it gave that no task uses: goal \(a typo\?\)$", err, re.M)
+
+
+def test_a_run_advanced_in_stretches_probes_after_the_probe_not_after_the_first_stretch():
+    # the paper experiment advances eval_interval by eval_interval: a goal first reached after 1,000 steps is no typo
+    from ltlaux.learning import Trainer
+
+    trainer = Trainer.create(_lake(), "F goal", labeller=frozen_lake_labeller, behaviour="random",
+                             config=TrainConfig(steps=3 * PROBE_STEPS, eval_interval=50))
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for stop in range(50, 3 * PROBE_STEPS + 1, 50):
+            trainer.advance(stop)
+    assert _unused(caught) == [] and trainer._probed
