@@ -23,7 +23,9 @@ Spot's LTL simplifier is *not* used here: it is sound for infinite words only.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Sequence
+import sys
+from collections.abc import Iterable, Iterator, Sequence
+from contextlib import contextmanager
 from functools import lru_cache
 
 import spot
@@ -154,6 +156,54 @@ def _simplify_and(args: Sequence[spot.formula]) -> spot.formula:
 # ---- progression ------------------------------------------------------------------------
 
 
+def formula_depth(f: spot.formula) -> int:
+    """The nesting depth of ``f`` (a proposition is 1), computed without recursion.
+
+    >>> formula_depth(parse("a")), formula_depth(parse("F(a & F b)"))
+    (1, 4)
+    """
+    depth: dict[spot.formula, int] = {}
+    stack: list[tuple[spot.formula, bool]] = [(f, False)]
+    while stack:
+        g, ready = stack.pop()
+        if g in depth:
+            continue
+        kids = list(g)
+        if ready or not kids:
+            depth[g] = 1 + max((depth[c] for c in kids), default=0)
+        else:
+            stack.append((g, True))
+            stack.extend((c, False) for c in kids if c not in depth)
+    return depth[f]
+
+
+#: Python frames one level of a formula may take in progression (the recursion and its helpers).
+_FRAMES_PER_LEVEL = 8
+
+
+@contextmanager
+def recursion_room(f: spot.formula) -> Iterator[None]:
+    """Let the recursive progression go as deep as ``f`` is: the interpreter's recursion
+    limit is raised for the duration when ``f`` is deeper than it allows (restored after),
+    so a 400-deep ``F(a & F(b & ...))`` progresses from the command line as from Python.
+
+    :func:`progress` and :func:`progress_trace` use it:
+
+    >>> deep = parse("F(" + " & F(".join(f"p{i % 4}" for i in range(200)) + ")" * 200)
+    >>> progress(deep, set()) == deep, progress_trace(deep, [{"p0"}, {"p1"}]) == deep, sys.getrecursionlimit()
+    (True, False, 1000)
+    """
+    need = _FRAMES_PER_LEVEL * formula_depth(f) + 1_000
+    before = sys.getrecursionlimit()
+    if need > before:
+        sys.setrecursionlimit(need)
+    try:
+        yield
+    finally:
+        if need > before:
+            sys.setrecursionlimit(before)
+
+
 @lru_cache(maxsize=1 << 18)
 def _progress(f: spot.formula, letter: frozenset[str]) -> spot.formula:
     k = f.kind()
@@ -239,7 +289,8 @@ def progress(f: spot.formula | str, letter: Iterable[str] | str) -> spot.formula
     spot.formula("0")
     """
     formula = f if isinstance(f, spot.formula) else parse(f)
-    return _progress(formula, letter_set(letter) & _aps(formula))
+    with recursion_room(formula):
+        return _progress(formula, letter_set(letter) & _aps(formula))
 
 
 def progress_trace(f: spot.formula | str, trace: Iterable[Iterable[str] | str]) -> spot.formula:
@@ -249,12 +300,13 @@ def progress_trace(f: spot.formula | str, trace: Iterable[Iterable[str] | str]) 
     spot.formula("1")
     """
     formula = f if isinstance(f, spot.formula) else parse(f)
-    for letter in trace_letters(trace):
-        if formula.is_tt() or formula.is_ff():
-            # still validate the rest of the letters
-            letter_set(letter)
-            continue
-        formula = _progress(formula, letter_set(letter) & _aps(formula))
+    with recursion_room(formula):
+        for letter in trace_letters(trace):
+            if formula.is_tt() or formula.is_ff():
+                # still validate the rest of the letters
+                letter_set(letter)
+                continue
+            formula = _progress(formula, letter_set(letter) & _aps(formula))
     return formula
 
 
@@ -276,8 +328,10 @@ __all__ = [
     "NONEMPTY",
     "accepts_empty",
     "clear_progression_cache",
+    "formula_depth",
     "letter_set",
     "progress",
     "progress_trace",
+    "recursion_room",
     "trace_letters",
 ]
