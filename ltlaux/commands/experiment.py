@@ -170,6 +170,7 @@ def _run_saving(args: argparse.Namespace, cfg: Any, backend: str) -> Any:
         raise KeyboardInterrupt
 
     previous = signal.signal(signal.SIGTERM, on_term)
+    previous_int = signal.signal(signal.SIGINT, on_term)     # as train's: even where SIGINT came in ignored
     try:
         results = run_paper(cfg, backend=backend, n_jobs=args.jobs, address=args.dask,
                             progress=not args.no_progress, aux_sets=aux_sets, save_to=partial, done=done)
@@ -186,6 +187,7 @@ def _run_saving(args: argparse.Namespace, cfg: Any, backend: str) -> Any:
         return None
     finally:
         signal.signal(signal.SIGTERM, previous)
+        signal.signal(signal.SIGINT, previous_int)
     partial.unlink(missing_ok=True)        # every run is in runs.json now
     return results
 
