@@ -52,6 +52,11 @@ WORLDS = ("house", "annex", "flat", "school", "office", "craft", "frozenlake", "
 
 _TOY = "ltlaux.envs.toy_text:"
 
+#: Greedy rollouts per evaluation on the worlds whose episodes vary (slippery FrozenLake, Taxi's
+#: random starts, DoorKey's random layouts); the learner's default there is 10, halved to keep
+#: the whole table under 15 minutes here.
+STOCHASTIC_ROLLOUTS = 5
+
 
 def world_configs(craft_map: str | None = None, seeds: int = 5) -> dict[str, PaperConfig]:
     """The experiment of every world (``craft`` only with ``craft_map``, reward_machines'
@@ -82,17 +87,21 @@ def world_configs(craft_map: str | None = None, seeds: int = 5) -> dict[str, Pap
     out["frozenlake"] = base.with_changes(env_id="FrozenLake-v1", env_args={"is_slippery": False},
                                           task="F(corner & F goal)", labeller=_TOY + "frozen_lake_places",
                                           steps=50_000, eval_interval=1_250, **env)
+    # the stochastic worlds: 20 evaluations of 5 greedy rollouts each (one rollout is one sample of a rate)
+    noisy = dict(eval_episodes=STOCHASTIC_ROLLOUTS)
     out["frozenlake-slippery"] = base.with_changes(env_id="FrozenLake-v1", task="F(corner & F goal)",
                                                    labeller=_TOY + "frozen_lake_places", steps=200_000,
-                                                   eval_interval=5_000, **env)
+                                                   eval_interval=10_000, **env, **noisy)
     out["cliffwalking"] = base.with_changes(env_id="CliffWalking-v1", task="F(waypoint & F goal)",
                                             labeller=_TOY + "cliff_walking_places", steps=100_000,
                                             eval_interval=2_500, **env)
     out["taxi"] = base.with_changes(env_id="Taxi-v4", task="F(carrying & F delivered)",
-                                    labeller=_TOY + "taxi_places", steps=300_000, eval_interval=7_500, **env)
+                                    labeller=_TOY + "taxi_places", steps=300_000, eval_interval=15_000, **env,
+                                    **noisy)
     out["doorkey"] = base.with_changes(env_id="minigrid:MiniGrid-DoorKey-5x5-v0",
                                        wrappers=("ltlaux.envs.minigrid:MinigridState",),
-                                       task="F(key & F(door & F goal))", steps=100_000, eval_interval=2_500, **env)
+                                       task="F(key & F(door & F goal))", steps=100_000, eval_interval=5_000, **env,
+                                       **noisy)
     return out
 
 
@@ -178,12 +187,13 @@ def settings_of(cfg: PaperConfig) -> str:
     """The settings of a world's row, in a few words.
 
     >>> settings_of(world_configs()["taxi"])
-    'Taxi-v4, 300k steps, q_init 0.001, context experience'
+    'Taxi-v4, 300k steps, q_init 0.001, context experience, 5 rollouts per point'
     """
     where = cfg.env_id.split(":")[-1] if cfg.env_id else (f"scale {cfg.scale}" if cfg.scale != 1 else "house")
     steps = cfg.train.steps
     budget = f"{steps / 1e6:g}M" if steps >= 1_000_000 else f"{steps // 1000}k"
-    return f"{where}, {budget} steps, q_init {cfg.train.q_init:g}, context {cfg.context}"
+    rollouts = f", {cfg.train.eval_episodes} rollouts per point" if (cfg.train.eval_episodes or 1) > 1 else ""
+    return f"{where}, {budget} steps, q_init {cfg.train.q_init:g}, context {cfg.context}{rollouts}"
 
 
 def worlds_markdown(results: Sequence[WorldResult]) -> str:
