@@ -28,7 +28,6 @@ therefore checks every candidate (:func:`generate_auxiliary_tasks`, ``env=`` or 
 
 from __future__ import annotations
 
-from collections import deque
 from itertools import combinations
 from typing import Any
 
@@ -100,26 +99,31 @@ def satisfiable(task: Any, graph: TransitionGraph) -> bool:
     table = np.asarray(dfa.table(letters))
     accepting = np.asarray(dfa.accepting, dtype=bool)
     dead = np.asarray(dfa.dead, dtype=bool)
-    col_of = [column[l] for l in graph.letters]
-    seen: set[tuple[int, int]] = set()
-    queue: deque[tuple[int, int]] = deque()
-    for s in graph.starts:
-        q = int(table[int(dfa.initial), col_of[s]])
-        if accepting[q]:
+    col = np.array([column[l] for l in graph.letters], dtype=np.int64)
+    num_q = table.shape[0]
+    ptr, succ, ends = np.asarray(graph.ptr), np.asarray(graph.succ), np.asarray(graph.ends, dtype=bool)
+    seen = np.zeros((graph.num_states, num_q), dtype=bool)
+    fs = np.array(graph.starts, dtype=np.int64)
+    fq = table[int(dfa.initial), col[fs]].astype(np.int64)
+    if accepting[fq].any():
+        return True
+    keep = ~dead[fq]
+    fs, fq = fs[keep], fq[keep]
+    seen[fs, fq] = True
+    while fs.size:                      # breadth-first over (state, automaton state), a frontier at a time
+        first, counts = ptr[fs], ptr[fs + 1] - ptr[fs]
+        total = int(counts.sum())
+        if total == 0:
+            break
+        edge = np.arange(total) - np.repeat(np.cumsum(counts) - counts, counts) + np.repeat(first, counts)
+        t = succ[edge]
+        q2 = table[np.repeat(fq, counts), col[t]]
+        if accepting[q2].any():
             return True
-        if not dead[q] and (s, q) not in seen:
-            seen.add((s, q))
-            queue.append((s, q))
-    while queue:
-        s, q = queue.popleft()
-        for t, ends in graph.successors(s):
-            q2 = int(table[q, col_of[t]])
-            if accepting[q2]:
-                return True
-            if ends or dead[q2] or (t, q2) in seen:
-                continue
-            seen.add((t, q2))
-            queue.append((t, q2))
+        keep = ~ends[edge] & ~dead[q2] & ~seen[t, q2]
+        pairs = np.unique(t[keep] * num_q + q2[keep])
+        fs, fq = pairs // num_q, pairs % num_q
+        seen[fs, fq] = True
     return False
 
 
