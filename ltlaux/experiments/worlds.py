@@ -87,7 +87,8 @@ def world_configs(craft_map: str | None = None, seeds: int = 5) -> dict[str, Pap
     out["frozenlake"] = base.with_changes(env_id="FrozenLake-v1", env_args={"is_slippery": False},
                                           task="F(corner & F goal)", labeller=_TOY + "frozen_lake_places",
                                           steps=50_000, eval_interval=1_250, **env)
-    # the stochastic worlds: 20 evaluations of 5 greedy rollouts each (one rollout is one sample of a rate)
+    # the stochastic worlds: 5 greedy rollouts per evaluation (one rollout is one sample of a rate), 20
+    # evaluations (DoorKey 10: a failed greedy rollout runs Minigrid's 250 steps in Python)
     noisy = dict(eval_episodes=STOCHASTIC_ROLLOUTS)
     out["frozenlake-slippery"] = base.with_changes(env_id="FrozenLake-v1", task="F(corner & F goal)",
                                                    labeller=_TOY + "frozen_lake_places", steps=200_000,
@@ -100,7 +101,7 @@ def world_configs(craft_map: str | None = None, seeds: int = 5) -> dict[str, Pap
                                     **noisy)
     out["doorkey"] = base.with_changes(env_id="minigrid:MiniGrid-DoorKey-5x5-v0",
                                        wrappers=("ltlaux.envs.minigrid:MinigridState",),
-                                       task="F(key & F(door & F goal))", steps=100_000, eval_interval=5_000, **env,
+                                       task="F(key & F(door & F goal))", steps=100_000, eval_interval=10_000, **env,
                                        **noisy)
     return out
 
