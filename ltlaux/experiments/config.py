@@ -354,8 +354,10 @@ class PaperConfig:
         """
         if self.env_id is not None:
             raise ConfigError(f"expected a house (map_path, objects_path, scale), got env_id {self.env_id!r}")
-        world = self.make_env().unwrapped.world
-        return int((world.distances(world.start) >= 0).sum())
+        # scaling blows every cell up to a scale x scale block, walls included: the reachable
+        # cells are scale ** 2 times the house's own (counted without building the big house)
+        world = replace(self, scale=1).make_env().unwrapped.world
+        return int((world.distances(world.start) >= 0).sum()) * self.scale ** 2
 
     def with_house_budget(self) -> PaperConfig:
         """A copy whose ``steps`` are scaled from the built-in house to this house by its reachable

@@ -184,3 +184,11 @@ def test_the_measured_defaults_and_the_papers_ablation():
     names = _paper_args("--names-only")
     assert (names.names_only, names.context) == (True, "descriptions")
     assert _paper_args("--q-init", "0", "--context", "descriptions").train.q_init == 0.0
+
+
+def test_the_budget_of_a_scaled_house_is_counted_without_building_it():
+    # every cell becomes a k x k block: k ** 2 times the reachable cells (checked against the built houses)
+    for k in (2, 3):
+        world = PaperConfig(scale=k).make_env().unwrapped.world
+        assert PaperConfig(scale=k).reachable_cells() == int((world.distances(world.start) >= 0).sum())
+    assert PaperConfig(scale=10_000).reachable_cells() == 458 * 10_000 ** 2     # no 290,000 x 220,000 grid
