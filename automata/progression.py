@@ -156,24 +156,32 @@ def _simplify_and(args: Sequence[spot.formula]) -> spot.formula:
 # ---- progression ------------------------------------------------------------------------
 
 
+@lru_cache(maxsize=1 << 14)
 def formula_depth(f: spot.formula) -> int:
-    """The nesting depth of ``f`` (a proposition is 1), computed without recursion.
+    """The nesting depth of ``f`` (a proposition is 1), computed without recursion, each
+    shared subformula once (a formula is a DAG: ``G(a & X a) & X G(a & X a)`` shares).
 
     >>> formula_depth(parse("a")), formula_depth(parse("F(a & F b)"))
     (1, 4)
+    >>> shared = parse("a")
+    >>> for _ in range(60):                     # 2 ** 60 paths, 121 distinct subformulas
+    ...     shared = spot.formula.And([spot.formula.F(shared), spot.formula.G(shared)])
+    >>> formula_depth(shared)
+    121
     """
     depth: dict[spot.formula, int] = {}
+    expanded: set[spot.formula] = set()
     stack: list[tuple[spot.formula, bool]] = [(f, False)]
     while stack:
         g, ready = stack.pop()
         if g in depth:
             continue
-        kids = list(g)
-        if ready or not kids:
-            depth[g] = 1 + max((depth[c] for c in kids), default=0)
-        else:
+        if ready:
+            depth[g] = 1 + max((depth[c] for c in g), default=0)
+        elif g not in expanded:
+            expanded.add(g)
             stack.append((g, True))
-            stack.extend((c, False) for c in kids if c not in depth)
+            stack.extend((c, False) for c in g if c not in depth)
     return depth[f]
 
 

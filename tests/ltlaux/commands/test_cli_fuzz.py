@@ -146,6 +146,8 @@ def budget(argv: list[str]) -> list[str]:
         argv = _cap(argv, "--aux-from-generate", 3)
         argv = _cap(argv, "--aux-random", 3)
         argv = _cap(argv, "--checkpoint-every", 10**6, low=500)
+        if "--eval-episodes" not in argv:
+            argv = argv + ["--eval-episodes", "1"]      # a stochastic env would evaluate 10 rollouts a point
         argv = _cap(argv, "--eval-episodes", 3)
         if "--explore-steps" not in argv:
             argv = argv + ["--explore-steps", "300"]       # an env without a catalogue is explored for its objects
