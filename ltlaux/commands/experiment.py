@@ -209,7 +209,6 @@ def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
     >>> code, "Claims of the paper" in out.getvalue()
     (0, True)
     """
-    from ltlaux.experiments.paper import run_paper
     from ltlaux.experiments.report import finite_json, format_summary, write_outputs
 
     check_arguments(args)

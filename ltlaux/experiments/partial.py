@@ -26,7 +26,6 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping, Sequence
 from pathlib import Path
-from typing import Any
 
 from ltlaux._atomic import atomic_write
 from ltlaux.errors import CheckpointError, ConfigError
@@ -44,7 +43,17 @@ PARTIAL_NAME = "partial.json"
 
 def write_partial(path: str | Path, cfg: PaperConfig, aux_sets: Mapping[int, Mapping[str, list[str]]],
                   runs: Sequence[RunRecord]) -> None:
-    """Replace ``path`` by the experiment so far, in one rename."""
+    """Replace ``path`` by the experiment so far, in one rename.
+
+    >>> import tempfile, pathlib, json
+    >>> from ltlaux.experiments.examples import toy_results
+    >>> r = toy_results()
+    >>> with tempfile.TemporaryDirectory() as d:
+    ...     write_partial(pathlib.Path(d) / PARTIAL_NAME, r.config, {}, r.runs[:1])
+    ...     saved = json.loads((pathlib.Path(d) / PARTIAL_NAME).read_text())
+    >>> saved["kind"], len(saved["runs"])
+    ('ltlaux-paper-partial', 1)
+    """
     payload = {"kind": PARTIAL_KIND, "format": RECORD_FORMAT, "config": cfg.to_dict(),
                "aux_sets": {str(seed): dict(sets) for seed, sets in aux_sets.items()},
                "runs": [r.to_json() for r in runs]}

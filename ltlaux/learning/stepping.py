@@ -234,8 +234,9 @@ class StepSource:
         >>> import gymnasium
         >>> from ltlaux.learning import Trainer
         >>> from ltlaux.envs.labelling import frozen_lake_labeller
+        >>> from ltlaux.learning import TrainConfig
         >>> trainer = Trainer.create(gymnasium.make("FrozenLake-v1", is_slippery=False), "F(gaol & F hole)",
-        ...                          labeller=frozen_lake_labeller, behaviour="random")
+        ...                          labeller=frozen_lake_labeller, behaviour="random", config=TrainConfig(steps=300))
         >>> import warnings
         >>> with warnings.catch_warnings(record=True) as caught:
         ...     warnings.simplefilter("always")

@@ -62,7 +62,11 @@ class UnusedNamesWarning(UserWarning):
     """On the step route with a labeller of your own, once after :data:`PROBE_STEPS` steps (or
     the run, if shorter): task propositions the labeller never gave (a typo such as ``gaol``
     for ``goal``: the task can never progress on them), with the names it gave that no task
-    uses beside them."""
+    uses beside them.
+
+    >>> issubclass(UnusedNamesWarning, UserWarning)
+    True
+    """
 
 
 class NeverSatisfiedWarning(UserWarning):

@@ -6,7 +6,6 @@ import re
 import warnings
 
 import gymnasium
-import pytest
 
 from ltlaux.envs.labelling import frozen_lake_labeller
 from ltlaux.learning import TrainConfig, UnusedNamesWarning, train
