@@ -24,9 +24,43 @@ against one network update (batch 128, as in part 1), measured in the same run (
 of ``--repeats``). Each real transition is stored once; its rows for every automaton
 state are read from the state space's tables when a minibatch is drawn.
 
+Part 4 (``doorkey``) -- learning from images: MiniGrid-DoorKey-5x5-v0 seen through its
+7 x 7 x 3 egocentric image (``ImgObsWrapper``), a new layout every reset, labelled by
+``ltlaux.envs.minigrid:minigrid_labeller``; the target ``F(key & F(door & F goal))`` and 20
+auxiliary tasks generated from the propositions an exploration observed, each checked
+satisfiable. The deep learner with its defaults (a CNN, then 128 x 128; double DQN off,
+as SB3's) for ``--doorkey-seeds`` seeds, a held-out evaluation (greedy target success over
+20 layouts from reset seed 10,000, which no training run uses) every ``--doorkey-every``
+steps; the figure ``--doorkey-figure`` (default ``docs/deep_doorkey.png``).
+
+Part 5 (``peers``) -- like for like on the same DoorKey images, network, batch, update
+schedule, exploration, target copies and learning rate (``benchmarks/_deep_scale.py``):
+ltlaux relabelling target + 20 tasks (part 4's seed 0 when both run) against
+Stable-Baselines3's DQN on the target alone and pycrm's ``CounterfactualDQN`` on the same
+tasks: env steps/s and the wall time to the target learned (held-out success >= 0.9).
+
+Part 4b (``objects``) -- several objects and colours: ``ltlaux.envs.minigrid_rooms:ObjectsRoom-v0``
+(a red ball, a blue key, a green box, a purple ball, a yellow key, placed anew every reset),
+the target ``F(red_ball & F(blue_key & F green_box))`` and 20 generated auxiliary tasks,
+which swap objects; held-out success of every task at the end (seed 0).
+
+Part 5b (``speed``) -- the same three learners' steps/s alone: ``--speed-steps`` learning
+steps after 2,000 of warm-up, no evaluation, the three interleaved ``--speed-repeats``
+times (so that the machine's load falls on all alike), medians.
+
+Part 6 (``vector``) -- steps/s with ``num_envs`` 1, 2, 4, 8, sync and async, on the same
+DoorKey setting: collecting only (no update) and learning (the default schedule).
+
+Part 7 (``paper``) -- the paper's food task and its 20 TaskExplore tasks on the built-in
+house (cell-index observations, one-hot features), epsilon-greedy on the target, for the
+deep learner (defaults) and the tabular learner (``experiment paper``'s defaults): the
+first evaluation with the target and >= 90% of the auxiliary tasks at the BFS optimum,
+and the wall time, ``--paper-seeds`` seeds of ``--paper-steps`` steps.
+
 Usage::
 
-    python benchmarks/deep.py                   # all three parts (about 15 minutes on 2 cores)
+    python benchmarks/deep.py                   # parts 1 to 3 (about 15 minutes on 2 cores)
+    python benchmarks/deep.py --parts doorkey,peers,vector,paper    # parts 4 to 7 (about an hour here)
     python benchmarks/deep.py --quick           # one seed, fewer steps (smoke test)
     python benchmarks/deep.py --json            # machine-readable
     python benchmarks/deep.py --parts throughput
@@ -47,6 +81,11 @@ from typing import Any
 import numpy as np
 
 TARGET = "F(microwave & F toaster)"
+
+#: Part 1's network and schedule (the DeepConfig defaults of its measurement, kept when the
+#: defaults moved to the DoorKey-measured ones: an update a step, batch 128, Adam at 1e-3)
+KITCHEN_DEEP: dict[str, Any] = {"hidden": (128, 128), "batch_size": 128, "lr": 1e-3, "train_every": 1,
+                                "buffer_size": 50_000, "epsilon_decay_steps": 10_000}
 PAPER_TASK = "F(kitchen_cabinet & F(cooking_pot & F(seasoning & F(fridge & F(chicken & F stove)))))"
 
 
@@ -54,6 +93,13 @@ def _aux(target: str, env: Any, n: int) -> list[str]:
     import ltlaux
 
     return [str(a.formula) for a in ltlaux.generate_auxiliary_tasks(target, env.unwrapped.catalogue, n=n, seed=0)]
+
+
+def _fmt(value: Any, digits: int = 0) -> str:
+    """A number for the tables ("-" for none)."""
+    if value is None:
+        return "-"
+    return f"{value:,.{digits}f}" if digits else f"{int(value):,}"
 
 
 def _first(steps: list[int], ok: list[bool]) -> int | None:
@@ -75,10 +121,10 @@ def deep_run(seed: int, relabel: str, args: argparse.Namespace) -> dict[str, Any
     env = kitchen()
     aux = _aux(args.target, env, args.aux)
     cfg = DeepConfig(steps=args.steps, eval_interval=args.eval_interval, gamma=args.gamma, horizon=args.horizon,
-                     hidden=(128, 128), batch_size=128, relabel=relabel, seed=seed)
+                     relabel=relabel, seed=seed, **({} if args.defaults else KITCHEN_DEEP))
     run = ltlaux.train(env, args.target, aux, behaviour=args.behaviour, config=cfg)
     opt = np.array(run.optimal_steps)
-    optimal = run.curves.success & (run.curves.lengths == opt[None, :])
+    optimal = (run.curves.success >= 0.5) & (run.curves.lengths == opt[None, :])
     return _summary(f"deep ({relabel})", seed, run.curves.steps.tolist(), optimal, run.seconds,
                     {"relabelled": run.stats["relabelled"], "timing": run.stats["timing"],
                      "automaton_states": run.bank.num_states})
@@ -276,6 +322,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--throughput-steps", type=int, default=5_000)
     parser.add_argument("--updates", type=int, default=200, help="network updates timed per repeat")
     parser.add_argument("--from-json", default=None, metavar="PATH", help="print the tables of a saved --json output")
+    parser.add_argument("--defaults", action="store_true",
+                        help="part 1 with DeepConfig's defaults instead of its measured settings (KITCHEN_DEEP)")
+    parser.add_argument("--doorkey-seeds", type=int, default=3)
+    parser.add_argument("--doorkey-steps", type=int, default=100_000)
+    parser.add_argument("--doorkey-every", type=int, default=10_000)
+    parser.add_argument("--doorkey-figure", default="docs/deep_doorkey.png")
+    parser.add_argument("--peer-steps", type=int, default=100_000, help="budget of the SB3 and pycrm rows")
+    parser.add_argument("--vector-steps", type=int, default=4_000)
+    parser.add_argument("--objects-steps", type=int, default=60_000)
+    parser.add_argument("--speed-steps", type=int, default=10_000)
+    parser.add_argument("--speed-repeats", type=int, default=2)
+    parser.add_argument("--paper-seeds", type=int, default=3)
+    parser.add_argument("--paper-steps", type=int, default=400_000)
+    parser.add_argument("--paper-every", type=int, default=20_000)
     args = parser.parse_args(argv)
     if args.from_json:
         with open(args.from_json, encoding="utf-8") as fh:
@@ -294,11 +354,16 @@ def main(argv: list[str] | None = None) -> int:
     if args.quick:
         args.seeds, args.steps, args.eval_interval = 1, 5_000, 1_000
         args.throughput_steps, args.updates, args.repeats = 1_000, 50, 1
+        args.doorkey_seeds, args.doorkey_steps, args.doorkey_every, args.peer_steps = 1, 2_000, 1_000, 2_000
+        args.vector_steps, args.paper_seeds, args.paper_steps, args.paper_every = 800, 1, 4_000, 2_000
+        args.objects_steps, args.speed_steps, args.speed_repeats = 2_000, 1_000, 1
     parts = set(args.parts.split(","))
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     result: dict[str, Any] = {"machine": platform.machine(), "python": platform.python_version(),
                               "target": args.target, "behaviour": args.behaviour, "steps": args.steps,
-                              "gamma": args.gamma, "horizon": args.horizon}
+                              "gamma": args.gamma, "horizon": args.horizon,
+                              "part1_settings": "DeepConfig defaults" if args.defaults else
+                              {k: list(v) if isinstance(v, tuple) else v for k, v in KITCHEN_DEEP.items()}}
     if "correctness" in parts:
         from joblib import Parallel, delayed
 
@@ -319,6 +384,10 @@ def main(argv: list[str] | None = None) -> int:
     if "throughput" in parts:
         result["throughput"] = throughput(args)
         result["relabel_costs"] = relabel_costs(args)
+    if parts & {"doorkey", "peers", "vector", "objects", "speed"}:
+        scale_parts(parts, args, result)
+    if "paper" in parts:
+        result["paper"] = paper_part(args)
     if args.json:
         json.dump(result, sys.stdout, indent=1, allow_nan=False)
         print()
@@ -327,10 +396,154 @@ def main(argv: list[str] | None = None) -> int:
     return 0
 
 
+def _progress(text: str) -> None:
+    print(text, file=sys.stderr, flush=True)
+
+
+def scale_parts(parts: set[str], args: argparse.Namespace, result: dict[str, Any]) -> None:
+    """Parts 4 to 6 (see the module docstring), in this order, in one process."""
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    import _deep_scale as D
+
+    import torch
+
+    result["device"] = "cuda" if torch.cuda.is_available() else "cpu (no GPU here)"
+    tasks = D.doorkey_tasks(20)
+    result["doorkey_tasks"] = [tasks[0], *tasks[1]]
+    result["settings"] = {k: list(v) if isinstance(v, tuple) else v for k, v in D.SETTINGS.items()}
+    runs: list[dict[str, Any]] = []
+    if "doorkey" in parts:
+        for seed in range(args.doorkey_seeds):
+            _progress(f"doorkey: ltlaux seed {seed}")
+            runs.append(D.run_ltlaux(tasks, seed, args.doorkey_steps, args.doorkey_every) | {"seed": seed})
+        result["doorkey"] = runs
+        if args.doorkey_figure:
+            doorkey_figure(runs, args.doorkey_figure)
+            result["doorkey_figure"] = args.doorkey_figure
+    if "peers" in parts:
+        mine = runs[0] if runs else D.run_ltlaux(tasks, 0, args.peer_steps, args.doorkey_every) | {"seed": 0}
+        _progress("peers: SB3 DQN")
+        sb3 = D.run_sb3(tasks, 0, args.peer_steps, args.doorkey_every) | {"seed": 0}
+        _progress("peers: pycrm CounterfactualDQN")
+        try:
+            pycrm = D.run_pycrm(tasks, 0, args.peer_steps, args.doorkey_every) | {"seed": 0}
+        except ImportError as exc:
+            pycrm = {"learner": "pycrm", "error": f"{type(exc).__name__}: {exc} (pip install pyrewardmachines==1.1.1)"}
+        result["peers"] = [mine, sb3, pycrm]
+    if "speed" in parts:
+        _progress("speed: ltlaux, SB3 DQN, pycrm interleaved")
+        result["speed"] = D.speed(tasks, args.speed_steps, 2_000, args.speed_repeats)
+    if "objects" in parts:
+        _progress("objects: ltlaux on ObjectsRoom")
+        room_tasks = D.doorkey_tasks(20, env_id=D.OBJECTS_ROOM, target_text=D.OBJECTS_TARGET)
+        result["objects_tasks"] = [room_tasks[0], *room_tasks[1]]
+        result["objects"] = D.run_ltlaux(room_tasks, 0, args.objects_steps, args.doorkey_every, env_id=D.OBJECTS_ROOM,
+                                         horizon=100, every_task=True) | {"seed": 0}
+    if "vector" in parts:
+        rows = []
+        for learn in (False, True):
+            for mode in ("sync", "async"):
+                for n in (1, 2, 4, 8):
+                    if mode == "async" and n == 1:
+                        continue
+                    _progress(f"vector: num_envs {n} {mode} {'learning' if learn else 'collecting'}")
+                    rows.append(vector_row(D, tasks, n, mode, learn, args.vector_steps))
+        result["vector"] = rows
+
+
+def vector_row(D: Any, tasks: tuple[str, list[str]], n: int, mode: str, learn: bool, steps: int) -> dict[str, Any]:
+    """Steps/s of ``steps`` steps with ``num_envs = n`` (``learn``: updates on the default schedule)."""
+    import torch
+
+    from ltlaux.envs.minigrid import minigrid_labeller
+    from ltlaux.learning import DeepConfig, Trainer
+
+    torch.set_num_threads(1)
+    settings = dict(D.SETTINGS)
+    if not learn:
+        settings["learning_starts"] = 10**9
+    steps = steps // (8 * n) * 8 * n
+    cfg = DeepConfig(steps=steps, eval_interval=10**9, seed=0, double=False, num_envs=n, vector=mode,
+                     chunk_steps=steps // 8, eval_episodes=1, **settings)
+    trainer = Trainer.create(D.doorkey_env(), tasks[0], tasks[1], labeller=minigrid_labeller, config=cfg)
+    trainer.advance(steps // 8)                       # warm-up: the vector env opens, the first stretch
+    began = time.perf_counter()
+    trainer.advance(steps)
+    seconds = time.perf_counter() - began
+    if hasattr(trainer.stepper, "close"):
+        trainer.stepper.close()
+    timed = steps - steps // 8
+    return {"num_envs": n, "vector": mode if n > 1 else "-", "learning": learn, "steps": timed,
+            "seconds": seconds, "steps_per_second": timed / seconds, "updates": int(trainer.learner.updates)}
+
+
+def doorkey_figure(runs: list[dict[str, Any]], path: str) -> None:
+    """Held-out greedy target success vs steps, one line per seed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.4))
+    for r in runs:
+        steps, rate = zip(*r["curve"])
+        ax.plot(steps, rate, marker="o", label=f"seed {r['seed']}")
+    ax.axhline(0.9, color="grey", ls=":", lw=1)
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("greedy target success\n(20 held-out layouts)")
+    ax.set_ylim(-0.05, 1.05)
+    ax.set_title("DoorKey-5x5 from images: F(key & F(door & F goal)) + 20 aux tasks", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def paper_part(args: argparse.Namespace) -> dict[str, Any]:
+    """Part 7: the paper's food task + 20 TaskExplore tasks on the built-in house, deep vs tabular."""
+    import torch
+
+    import homegrid
+    import ltlaux
+    from ltlaux.experiments.config import PAPER_TRAIN
+    from ltlaux.learning import DeepConfig
+
+    torch.set_num_threads(1)
+    env = homegrid.make()
+    aux = _aux(PAPER_TASK, env, 20)
+    rows = []
+    for learner in ("deep", "tabular"):
+        for seed in range(args.paper_seeds):
+            _progress(f"paper: {learner} seed {seed}")
+            if learner == "deep":       # the defaults, with the paper's gamma and horizon
+                cfg: Any = DeepConfig(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed,
+                                      gamma=PAPER_TRAIN.gamma, horizon=PAPER_TRAIN.horizon)
+            else:
+                cfg = PAPER_TRAIN.replace(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed)
+            began = time.perf_counter()
+            run = ltlaux.train(homegrid.make(), PAPER_TASK, aux, config=cfg)
+            seconds = time.perf_counter() - began
+            opt = np.array(run.optimal_steps)
+            lengths = np.asarray(run.curves.lengths)
+            success = np.asarray(run.curves.success) >= 0.5
+            optimal = success & (lengths == opt[None, :])
+            need = math.ceil(0.9 * (len(opt) - 1))
+            ok = [bool(o[0]) and int(o[1:].sum()) >= need for o in optimal]
+            rows.append({"learner": learner, "seed": seed, "seconds": seconds, "steps": run.steps,
+                         "episodes": run.episodes, "accepted_episodes": run.accepted_episodes,
+                         "target_success": float(run.final_success_rate[0]),
+                         "aux_success": int(sum(x >= 0.5 for x in run.final_success_rate[1:])),
+                         "target_optimal": bool(optimal[-1, 0]), "aux_optimal": int(optimal[-1, 1:].sum()),
+                         "aux": len(opt) - 1, "steps_to_90": _first(run.curves.steps.tolist(), ok),
+                         "target_first_optimal": _first(run.curves.steps.tolist(), optimal[:, 0].tolist())})
+    return {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every}
+
+
 def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
     if "runs" in result:
         print(f"Correctness and ablation: kitchen, {args.target} + {args.aux} TaskExplore tasks, behaviour "
-              f"{args.behaviour}, {args.steps:,} steps, gamma {args.gamma}, horizon {args.horizon}")
+              f"{args.behaviour}, {args.steps:,} steps, gamma {args.gamma}, horizon {args.horizon}; "
+              f"deep settings {result.get('part1_settings', KITCHEN_DEEP)}")
         print(_table(result["runs"]))
         for learner in ("deep (all)", "deep (behaviour)", "tabular"):
             mine = [r for r in result["runs"] if r["learner"] == learner]
@@ -349,6 +562,63 @@ def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
         print(f"per step: env.step {t['env_step_us']:.1f} us, the pipeline beyond it (label, store, act) "
               f"{t['relabel_store_us']:.1f} us; one network update (batch 128) {t['update_ms']:.2f} ms = "
               f"{t['update_over_relabel']:,.0f}x the pipeline's step")
+    if "doorkey" in result:
+        print(f"\nDoorKey-5x5 from images ({result['device']}): {result['doorkey_tasks'][0]} + "
+              f"{len(result['doorkey_tasks']) - 1} generated tasks, {result['doorkey'][0]['automaton_states']} automaton "
+              f"states; held-out greedy target success over 20 layouts")
+        print(f"{'seed':>4}  {'learned at':>10}  {'seconds':>8}  {'steps/s':>8}  curve")
+        for r in result["doorkey"]:
+            curve = " ".join(f"{rate:.2f}" for _, rate in r["curve"])
+            print(f"{r['seed']:>4}  {_fmt(r['learned_at_step']):>10}  {_fmt(r['seconds_to_learned'], 1):>8}  "
+                  f"{r['steps_per_second']:>8.0f}  {curve}")
+    if "peers" in result:
+        print("\nLike for like on DoorKey images (same network, batch, schedule, exploration, lr), seed 0:")
+        print(f"{'learner':<10} {'tasks':>5} {'states':>6} {'steps/s':>8} {'learned at':>10} {'seconds to it':>13}")
+        for r in result["peers"]:
+            if "error" in r:
+                print(f"{r['learner']:<10} {r['error']}")
+                continue
+            print(f"{r['learner']:<10} {r['tasks']:>5} {r['automaton_states']:>6} {r['steps_per_second']:>8.0f} "
+                  f"{_fmt(r['learned_at_step']):>10} {_fmt(r['seconds_to_learned'], 1):>13}")
+        ours, sb3 = result["peers"][0], result["peers"][1]
+        print(f"ltlaux / SB3 steps/s: {ours['steps_per_second'] / sb3['steps_per_second']:.2f}x")
+        if "steps_per_second" in result["peers"][2]:
+            print(f"ltlaux / pycrm steps/s: {ours['steps_per_second'] / result['peers'][2]['steps_per_second']:.2f}x")
+    if "speed" in result:
+        print("\nSteps/s like for like (DoorKey images, same network, batch, schedule; learning throughout, no "
+              "evaluation; the three interleaved, median over repeats):")
+        med = {}
+        for name in ("ltlaux", "sb3-dqn", "pycrm"):
+            mine = [r["steps_per_second"] for r in result["speed"] if r["learner"] == name and "steps_per_second" in r]
+            if mine:
+                med[name] = statistics.median(mine)
+                print(f"{name:<8} {med[name]:>7.0f} steps/s  ({', '.join(f'{v:.0f}' for v in mine)})")
+        if "ltlaux" in med and "sb3-dqn" in med:
+            print(f"ltlaux / SB3: {med['ltlaux'] / med['sb3-dqn']:.2f}x" +
+                  (f"; ltlaux / pycrm: {med['ltlaux'] / med['pycrm']:.2f}x" if "pycrm" in med else ""))
+    if "objects" in result:
+        r = result["objects"]
+        per = r.get("held_out_per_task", [])
+        print(f"\nObjectsRoom-v0 (5 objects, random places every reset), {result['objects_tasks'][0]} + "
+              f"{len(result['objects_tasks']) - 1} generated tasks, seed 0: target held-out success "
+              f"{r['curve'][-1][1]:.2f} (learned at {_fmt(r['learned_at_step'])}); auxiliary tasks held-out success: "
+              f"median {statistics.median(per[1:]) if len(per) > 1 else float('nan'):.2f}, "
+              f">= 0.9 for {sum(p >= 0.9 for p in per[1:])} of {len(per) - 1}")
+    if "vector" in result:
+        print("\nnum_envs on this machine (DoorKey images, 21 tasks): env steps/s")
+        print(f"{'num_envs':>8} {'vector':>6} {'collecting':>10} {'learning':>9}")
+        by = {(r["num_envs"], r["vector"], r["learning"]): r["steps_per_second"] for r in result["vector"]}
+        for n, mode in sorted({(r["num_envs"], r["vector"]) for r in result["vector"]}, key=lambda k: (k[1], k[0])):
+            print(f"{n:>8} {mode:>6} {by.get((n, mode, False), float('nan')):>10.0f} {by.get((n, mode, True), float('nan')):>9.0f}")
+    if "paper" in result:
+        p = result["paper"]
+        print(f"\nThe paper's task on the built-in house, {p['steps']:,} steps, evaluations every {p['every']:,}:")
+        print(f"{'learner':<8} {'seed':>4} {'target':>6} {'aux optimal':>11} {'target optimal at':>17} "
+              f"{'90% at':>8} {'seconds':>8} {'episodes satisfying the target':>30}")
+        for r in p["rows"]:
+            sat = f"{r['accepted_episodes']:,} of {r['episodes']:,}" if "episodes" in r else "-"
+            print(f"{r['learner']:<8} {r['seed']:>4} {str(r['target_optimal']):>6} {r['aux_optimal']:>5} / {r['aux']:<3} "
+                  f"{_fmt(r['target_first_optimal']):>17} {_fmt(r['steps_to_90']):>8} {r['seconds']:>8.1f} {sat:>30}")
     if "relabel_costs" in result:
         c = result["relabel_costs"]
         print(f"store and relabel, {c['automaton_states']} states x {c['transitions']:,} transitions: tables "

@@ -195,7 +195,8 @@ def _cells(obj: dict[str, Any], index: int, where: dict[tuple[Any, ...], str], s
     return tuple((int(c[0]), int(c[1])) for c in raw)
 
 
-def _entry(obj: Any, index: int, zones: tuple[str, ...], where: dict[tuple[Any, ...], str], source: str) -> Entry:
+def _entry(obj: Any, index: int, zones: tuple[str, ...], where: dict[tuple[Any, ...], str], source: str,
+           require_descriptions: bool = True) -> Entry:
     if not isinstance(obj, dict):
         raise CatalogueError(f"expected an [[object]] table, got {_kind(obj)} at {_where(where, 'object', None, source=source)}")
     for key in obj:
@@ -203,8 +204,11 @@ def _entry(obj: Any, index: int, zones: tuple[str, ...], where: dict[tuple[Any, 
             at = _where(where, "object", index, "@key", key, source=source)
             raise CatalogueError(f"expected one of name, letter, zone, description, cells, got {key!r} at {at}")
     letterless = "letter" not in obj and "cells" in obj
+    optional = {"letter"} if letterless else set()
+    if not require_descriptions and "description" not in obj:
+        optional.add("description")
     name, letter, zone, description = (
-        "" if (k == "letter" and letterless) else _string(obj, k, index, where, source) for k in REQUIRED_KEYS
+        "" if k in optional else _string(obj, k, index, where, source) for k in REQUIRED_KEYS
     )
     if not _IDENT.match(name):
         at = _where(where, "object", index, "name", source=source)
@@ -220,7 +224,7 @@ def _entry(obj: Any, index: int, zones: tuple[str, ...], where: dict[tuple[Any, 
         at = _where(where, "object", index, "zone", source=source)
         declared = f"a zone declared in [zones] ({', '.join(zones)})" if zones else "a zone name (a lowercase identifier)"
         raise CatalogueError(f"expected {declared}, got {zone!r} at {at}")
-    if not description.strip():
+    if require_descriptions and not description.strip():
         at = _where(where, "object", index, "description", source=source)
         raise CatalogueError(f"expected a non-empty description, got {description!r} at {at}")
     cells = _cells(obj, index, where, source)
@@ -289,8 +293,11 @@ def _walls(data: dict[str, Any], text: str, where: dict[tuple[Any, ...], str],
     return tuple(walls), tuple(positions[i] if i < len(positions) else at for i in range(len(raw)))
 
 
-def parse_objects_file(text: str, source: str = "<objects>") -> ObjectsFile:
+def parse_objects_file(text: str, source: str = "<objects>", *, require_descriptions: bool = True) -> ObjectsFile:
     """Parse an objects file: its entries, declared ``(char, zone)`` pairs and walls.
+
+    ``require_descriptions=False`` accepts objects without a description (or an empty
+    one), read as ``""``: a file whose descriptions are still to be written.
 
     >>> parse_objects_file('walls = [[0, 0, 2, 0]]\\n[[object]]\\nname = "cup"\\nletter = "C"\\n'
     ...                    'zone = "k"\\ndescription = "A cup."\\n', source="o.toml")
@@ -298,15 +305,22 @@ def parse_objects_file(text: str, source: str = "<objects>") -> ObjectsFile:
     ...
     homegrid.errors.CatalogueError: expected a wall between two side-by-side cells (one step apart), got (0, 0) and (2, 0) at o.toml:1:10
     """
-    entries, zones, data, where = _parse(text, source)
+    entries, zones, data, where = _parse(text, source, require_descriptions)
     walls, wall_where = _walls(data, text.removeprefix(BOM), where, source)
     return ObjectsFile(tuple(entries), zones, walls, wall_where)
 
 
-def parse_catalogue(text: str, source: str = "<objects>") -> tuple[list[Entry], tuple[tuple[str, str], ...]]:
+def parse_catalogue(text: str, source: str = "<objects>", *,
+                    require_descriptions: bool = True) -> tuple[list[Entry], tuple[tuple[str, str], ...]]:
     """Parse an objects file into entries and the declared ``(char, zone)`` pairs.
 
-    (:func:`parse_objects_file` also gives the walls.)
+    (:func:`parse_objects_file` also gives the walls.) ``require_descriptions=False``
+    reads a missing or empty description as ``""``:
+
+    >>> entries, _ = parse_catalogue('[[object]]\\nname = "cup"\\nletter = "C"\\nzone = "k"\\n',
+    ...                              require_descriptions=False)
+    >>> entries[0].description
+    ''
 
     >>> parse_catalogue('[[object]]\\nname = "Fridge"\\nletter = "F"\\nzone = "k"\\n'
     ...                 'description = "x"\\n', source="o.toml")
@@ -314,11 +328,11 @@ def parse_catalogue(text: str, source: str = "<objects>") -> tuple[list[Entry], 
     ...
     homegrid.errors.CatalogueError: expected a name that is a lowercase identifier, got 'Fridge' at o.toml:2:8
     """
-    entries, zones, _data, _where_ = _parse(text, source)
+    entries, zones, _data, _where_ = _parse(text, source, require_descriptions)
     return entries, zones
 
 
-def _parse(text: str, source: str) -> tuple[list[Entry], tuple[tuple[str, str], ...], dict[str, Any],
+def _parse(text: str, source: str, require_descriptions: bool = True) -> tuple[list[Entry], tuple[tuple[str, str], ...], dict[str, Any],
                                            dict[tuple[Any, ...], str]]:
     text = text.removeprefix(BOM)  # a UTF-8 byte-order mark is not TOML
     data = _toml(text, source)
@@ -336,7 +350,7 @@ def _parse(text: str, source: str) -> tuple[list[Entry], tuple[tuple[str, str], 
     names: set[str] = set()
     letters: set[str] = set()
     for index, obj in enumerate(objects):
-        entry = _entry(obj, index, tuple(z for _, z in zones), where, source)
+        entry = _entry(obj, index, tuple(z for _, z in zones), where, source, require_descriptions)
         if entry.name in names:
             raise CatalogueError(f"expected a unique name, got {entry.name!r} again at {entry.where['name']}")
         if entry.letter and entry.letter in letters:

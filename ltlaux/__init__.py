@@ -15,10 +15,12 @@ _moved.install()   # old import paths (ltlaux.generate, ltlaux.deep, ...) keep w
 
 from ltlaux.generation.clustering import ObjectClusters, cluster_objects, plot_clusters
 from ltlaux.generation.descriptions import DescriptionSource
+from ltlaux.generation.describe import Describer, LocalDescriber, OpenAIDescriber, describe
 from ltlaux.generation.embeddings import EmbeddingCache, Encoder, HashingEncoder, SentenceTransformerEncoder
 from ltlaux.errors import (
     CheckpointError,
     ConfigError,
+    DescriberError,
     EncoderError,
     GenerationError,
     LtlauxError,
@@ -54,6 +56,8 @@ __all__ = [
     "CheckpointError",
     "ConfigError",
     "DEFAULT_C",
+    "Describer",
+    "DescriberError",
     "DescriptionSource",
     "EarlyAcceptanceWarning",
     "NeverSatisfiedWarning",
@@ -65,8 +69,10 @@ __all__ = [
     "HashingEncoder",
     "Labeller",
     "LearningCurves",
+    "LocalDescriber",
     "LtlauxError",
     "ObjectClusters",
+    "OpenAIDescriber",
     "Policy",
     "PolicyBank",
     "PolicyEvaluation",
@@ -77,6 +83,7 @@ __all__ = [
     "WorldLike",
     "__version__",
     "cluster_objects",
+    "describe",
     "evaluate",
     "format_formula",
     "generate_auxiliary_tasks",

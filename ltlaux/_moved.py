@@ -77,6 +77,8 @@ MODULES: dict[str, str] = {
 
 #: ``(old module, name)`` -> ``"new.module:name"`` for names that left their module.
 NAMES: dict[tuple[str, str], str] = {
+    # the labellers' short path: every labeller beside its env, Minigrid's in ltlaux.envs.minigrid
+    ("ltlaux.labelling", "minigrid_labeller"): "ltlaux.envs.minigrid:minigrid_labeller",
     # equation (5) and the baselines are two modules now; generate no longer re-exports them
     ("ltlaux.generate", "random_sequential_tasks"): "ltlaux.generation.baselines:random_sequential_tasks",
     ("ltlaux.generate", "random_swap_tasks"): "ltlaux.generation.baselines:random_swap_tasks",

@@ -9,7 +9,8 @@ Each layer owns the base of its own errors, so that imports only point from
   ``CatalogueError(ValueError)``;
 - ``ltlaux.LtlauxError`` (the method): ``ConfigError(ValueError)``,
   ``CheckpointError``, ``EncoderError``, ``GenerationError(ValueError)``, ``EnvError``
-  (the user's environment or labeller failed while a run used it).
+  (the user's environment or labeller failed while a run used it), ``DescriberError``
+  (a language model that writes descriptions failed to load or to answer).
 
 ``USER_ERRORS`` is the tuple the command line turns into a one-line message and
 exit code 2.
@@ -94,6 +95,17 @@ class EnvError(LtlauxError):
     """
 
 
+class DescriberError(LtlauxError):
+    """A language model that writes object descriptions could not be loaded, or did not answer usably.
+
+    >>> from ltlaux.generation.describe import OpenAIDescriber
+    >>> OpenAIDescriber("ftp://example", model="m")
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.DescriberError: expected an http:// or https:// endpoint, got 'ftp://example'
+    """
+
+
 USER_ERRORS: tuple[type[BaseException], ...] = (AutomataError, HomeGridError, LtlauxError)
 
 __all__ = [
@@ -103,5 +115,6 @@ __all__ = [
     "EncoderError",
     "GenerationError",
     "EnvError",
+    "DescriberError",
     "USER_ERRORS",
 ]

@@ -112,12 +112,17 @@ def config_from_args(args: argparse.Namespace) -> Any:
         changes["wrappers"] = list(args.wrappers)
     if getattr(args, "check_tasks", True) is False:
         changes["check_tasks"] = False
+    from ltlaux.commands.train import deep_options
+
+    deep = deep_options(args)                 # refused with the tabular learner
     if getattr(args, "learner", "tabular") == "deep":
         from ltlaux.experiments.config import DEEP_BUDGET
 
         changes["learner"] = "deep"
         for name, value in DEEP_BUDGET.items():
             changes.setdefault(name, value)
+        if deep:
+            changes["deep"] = tuple(deep.items())
     cfg = base.with_changes(**changes)
     if getattr(args, "steps", None) is None and cfg.env_id is None and cfg.learner == "tabular":
         cfg = cfg.with_house_budget()     # the same steps per reachable cell as the built-in house's budget
@@ -131,6 +136,9 @@ _CONFIG_FLAGS: dict[str, Any] = {
     "q_init": None, "override": [], "names_only": False, "context": None, "explore_steps": None, "map": None,
     "objects": None, "scale": 1, "fast": False, "learner": "tabular", "env_id": None, "env_arg": [],
     "labeller": None, "wrappers": [], "check_tasks": True, "best_vs_best": None,
+    "features": None, "num_envs": None, "vector": None, "device": None, "batch_size": None, "train_every": None,
+    "gradient_steps": None, "hidden": None, "lr": None, "buffer_size": None, "learning_starts": None,
+    "epsilon_decay_steps": None,
 }
 
 
@@ -271,6 +279,9 @@ def register(subparsers: Any) -> None:
                        help="tabular policy bank (default) or the counterfactual DQN (30,000 steps unless --steps)")
     add_paper_arguments(paper, out_default="out/paper")
     add_env_arguments(paper)
+    from ltlaux.commands.train import add_deep_arguments
+
+    add_deep_arguments(paper)
     paper.add_argument("--best-vs-best", metavar="VALUES", default=None,
                        help="tune q_init per behaviour among these values (e.g. 0,0.05,1) on held-out seeds, "
                             "then compare each at its best on the experiment's seeds")

@@ -102,6 +102,13 @@ def load_env(args: argparse.Namespace) -> Any:
         given, missing = ("--map", "--objects") if args.map else ("--objects", "--map")
         raise ConfigError(f"expected {missing} with {given} (a map's letters are defined by its objects file), "
                           f"got {given} alone")
+    described = getattr(args, "objects_text", None)
+    if described is not None:      # generate --describe: the objects as described
+        try:
+            map_text = Path(args.map).read_text(encoding="utf-8")
+        except OSError as exc:
+            raise ConfigError(f"expected a readable map file, got {args.map!r} ({exc.strerror})") from None
+        return homegrid.load_map(map_text, described, map_source=args.map, objects_source="the described objects")
     return homegrid.make(map_path=args.map, objects_path=args.objects)
 
 
@@ -210,6 +217,13 @@ def register(subparsers: Any) -> None:
                    help="ucb: eq. (5) (default); random-swap: renamings ignoring embeddings; "
                         "random-sequential: the paper's Baseline 2")
     add_catalogue_args(p)
+    from ltlaux.commands.describe import add_describer_args
+
+    d = p.add_argument_group("descriptions written by a language model (--describe)")
+    d.add_argument("--describe", action="store_true",
+                   help="first let a language model write every object's description (as ltlaux describe; "
+                        "--objects may then have none), for the descriptions and hybrid contexts")
+    add_describer_args(d, model_flag="--llm")
     p.add_argument("--json", action="store_true", help="print JSON")
     p.set_defaults(func=run)
 
@@ -227,6 +241,29 @@ def _same_zone(tasks: Sequence[Any], catalogue: Sequence[Any]) -> dict[str, Any]
     kept = sum(a == b for a, b in slots)
     return {"count": same, "total": len(slots), "kept": kept,
             "fraction": (same / len(slots)) if slots else None}
+
+
+def _described(args: argparse.Namespace, source: str | None) -> tuple[Any, Any]:
+    """``generate --describe``: the catalogue with the describer's descriptions, and its report.
+
+    With ``--map``, the house the experience part explores is built from the described objects.
+
+    >>> ns = argparse.Namespace(context="names", map=None)
+    >>> _described(ns, "descriptions")
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected --describe with --context descriptions or hybrid (the others read no description), got --context names
+    """
+    from ltlaux.commands.describe import describe_file
+
+    name = args.context or "descriptions"
+    if name not in ("descriptions", "hybrid") or source not in (None, "descriptions"):
+        got = f"--context {name}" if name not in ("descriptions", "hybrid") else f"--source {source}"
+        raise ConfigError(f"expected --describe with --context descriptions or hybrid (the others read no "
+                          f"description), got {got}")
+    entries, text, report = describe_file(args)
+    args.objects_text = text          # load_env builds --map's house from these objects
+    return entries, report
 
 
 def run(args: argparse.Namespace) -> int:
@@ -252,7 +289,11 @@ def run(args: argparse.Namespace) -> int:
         raise ConfigError(f"expected --names-only or --source, got both (--source {args.source})")
     source = "names" if args.names_only else args.source
     check_context_options(args, source)
-    catalogue = load_catalogue(args.objects)
+    described = None
+    if getattr(args, "describe", False):
+        catalogue, described = _described(args, source)
+    else:
+        catalogue = load_catalogue(args.objects)
     target = automata.parse(args.formula, strict=True)
     context, env = make_context(args, source)
     if args.method == "ucb":
@@ -273,10 +314,16 @@ def run(args: argparse.Namespace) -> int:
               "method": args.method, "source": source, "context": getattr(context, "context_id", context),
               "explore_steps": getattr(context, "steps_used", 0), "k": args.k, "include_own": args.include_own,
               "fallback": not args.no_fallback, "objects": args.objects or "default house",
-              "encoder": args.encoder, "model": args.model}
+              "encoder": args.encoder, "model": args.model,
+              "described": None if described is None else {"model": described.model_id, "prompt": described.prompt,
+                                                            "generated": described.generated,
+                                                            "cache_hits": described.cache_hits}}
     if args.json:
         print_json({"config": config, "tasks": [t.to_dict() for t in tasks], "same_zone": same}, indent=2)
         return 0
+    if described is not None:
+        print(f"descriptions by {described.model_id}: {described.generated} generated, "
+              f"{described.cache_hits} from the cache")
     print(f"target: {format_formula(target)}")
     shown = getattr(context, "context_id", context)
     print(f"{len(tasks)} auxiliary tasks ({args.method}, {shown}, c={args.c}, seed={args.seed}):")

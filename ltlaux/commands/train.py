@@ -107,7 +107,79 @@ def register(subparsers: Any) -> None:
     p.add_argument("--learner", choices=["tabular", "deep"], default=None,
                    help="tabular policy bank (default) or the counterfactual DQN of ltlaux.learning.deep (docs/deep.md); "
                         "both learn through the same pipeline, on the house or any --env")
+    p.add_argument("--tensorboard", default=None, metavar="DIR",
+                   help="write TensorBoard scalars to DIR (success per task, loss, epsilon, steps/s; extra tensorboard)")
+    add_deep_arguments(p)
     p.set_defaults(func=run)
+
+
+def add_deep_arguments(p: argparse.ArgumentParser) -> None:
+    """The deep learner's own flags (``train`` and ``experiment paper``); each is refused
+    with the tabular learner (:func:`deep_options`)."""
+    from ltlaux.learning.deep.config import VECTOR_MODES
+    from ltlaux.learning.deep.features import FEATURE_KINDS
+
+    g = p.add_argument_group("deep learner (--learner deep; docs/deep.md)")
+    g.add_argument("--features", choices=FEATURE_KINDS, default=None,
+                   help="how observations are read: auto (by the space: a CNN for images; default), cnn, flat (an MLP)")
+    g.add_argument("--num-envs", type=int_at_least(1), default=None, metavar="N",
+                   help="sub-environments collected at once through gymnasium.vector (default 1)")
+    g.add_argument("--vector", choices=VECTOR_MODES, default=None,
+                   help="gymnasium.vector.SyncVectorEnv (sync, default) or AsyncVectorEnv (async: a process each)")
+    g.add_argument("--device", default=None, metavar="DEVICE", help="auto (default: CUDA if torch sees a GPU), cpu, cuda")
+    g.add_argument("--batch-size", type=int_at_least(1), default=None, metavar="N", help="rows per update")
+    g.add_argument("--train-every", type=int_at_least(1), default=None, metavar="N", help="steps between updates")
+    g.add_argument("--gradient-steps", type=int_at_least(1), default=None, metavar="N", help="updates each time")
+    g.add_argument("--hidden", type=_widths, default=None, metavar="W[,W...]", help="hidden layer widths, e.g. 128,128")
+    g.add_argument("--lr", type=float, default=None, help="Adam's step size")
+    g.add_argument("--buffer-size", type=int_at_least(1), default=None, metavar="N", help="real transitions kept")
+    g.add_argument("--learning-starts", type=int_at_least(0), default=None, metavar="N", help="steps before the first update")
+    g.add_argument("--epsilon-decay-steps", type=int_at_least(0), default=None, metavar="N",
+                   help="steps over which epsilon falls from 1 to --epsilon")
+
+
+#: The deep learner's flags, as DeepConfig fields.
+DEEP_ONLY = ("features", "num_envs", "vector", "device", "batch_size", "train_every", "gradient_steps", "hidden", "lr",
+             "buffer_size", "learning_starts", "epsilon_decay_steps")
+
+
+def _widths(text: str) -> tuple[int, ...]:
+    """``"128,128"`` -> ``(128, 128)``.
+
+    >>> _widths("64,32")
+    (64, 32)
+    >>> _widths("64,x")
+    Traceback (most recent call last):
+    ...
+    argparse.ArgumentTypeError: expected widths such as 128,128 (integers >= 1), got '64,x'
+    """
+    try:
+        widths = tuple(int(w) for w in text.split(","))
+    except ValueError:
+        widths = ()
+    if not widths or min(widths) < 1:
+        raise argparse.ArgumentTypeError(f"expected widths such as 128,128 (integers >= 1), got {text!r}")
+    return widths
+
+
+def deep_options(args: argparse.Namespace) -> dict[str, Any]:
+    """The deep flags given, as DeepConfig fields; with the tabular learner each is refused.
+
+    >>> import argparse
+    >>> deep_options(argparse.Namespace(learner="deep", num_envs=4, hidden=(64,)))
+    {'num_envs': 4, 'hidden': (64,)}
+    >>> deep_options(argparse.Namespace(learner=None, num_envs=4))
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected --learner deep with --num-envs (a deep learner option), got the tabular learner
+    """
+    from ltlaux.errors import ConfigError
+
+    given = {n: getattr(args, n) for n in DEEP_ONLY if getattr(args, n, None) is not None}
+    if given and getattr(args, "learner", None) != "deep":
+        first = next(iter(given)).replace("_", "-")
+        raise ConfigError(f"expected --learner deep with --{first} (a deep learner option), got the tabular learner")
+    return given
 
 
 #: The flags only the tabular learner has.
@@ -137,7 +209,9 @@ def _config(args: argparse.Namespace) -> Any:
                                   f"got {getattr(args, name)}")
         from ltlaux.learning.deep.config import DeepConfig
 
-        return DeepConfig(**{n: getattr(args, n) for n in names if getattr(args, n, None) is not None})
+        return DeepConfig(**{n: getattr(args, n) for n in names if getattr(args, n, None) is not None},
+                          **deep_options(args))
+    deep_options(args)
     names += ["alpha", "q_init"]
     return TrainConfig(**{n: getattr(args, n) for n in names if getattr(args, n, None) is not None})
 
@@ -254,6 +328,10 @@ def run(args: argparse.Namespace) -> int:
     if save_to is not None:
         check_output_file(save_to, "--checkpoint" if args.checkpoint is not None else "--resume")
     cfg = _config(args) if args.resume is None else None      # bad numbers fail before the map is loaded
+    if getattr(args, "tensorboard", None) is not None:
+        from ltlaux.learning.scalars import ScalarLog
+
+        ScalarLog.check(args.tensorboard)
     labeller = None if args.labeller is None else load_labeller(args.labeller)
     with working("ltlaux train: loading the map", progress_enabled(args) and args.map_path is not None):
         env = _env(args)
@@ -280,7 +358,10 @@ def run(args: argparse.Namespace) -> int:
                 f"letters: check that the objects it needs together share a cell)"
             )
         total = cfg.steps
-    result = advance_interruptibly(args, trainer, total, save_to)
+    from ltlaux.learning.scalars import logging_to
+
+    with logging_to(trainer, getattr(args, "tensorboard", None)):
+        result = advance_interruptibly(args, trainer, total, save_to)
     if result is None:
         return 130
     if args.json:
@@ -294,7 +375,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 #: Flags that a resumed run cannot change: the checkpoint fixes them (``--steps`` can grow).
-_FIXED_ON_RESUME = ("seed", "alpha", "gamma", "epsilon", "q_init", "horizon", "eval_interval")
+_FIXED_ON_RESUME = ("seed", "alpha", "gamma", "epsilon", "q_init", "horizon", "eval_interval") + DEEP_ONLY
 
 
 def _refuse_changes(args: argparse.Namespace, trainer: Any) -> None:
@@ -308,11 +389,17 @@ def _refuse_changes(args: argparse.Namespace, trainer: Any) -> None:
     changed = []
     saved = trainer.config.to_dict() | {"seed": trainer.seed}
     for name in _FIXED_ON_RESUME:
-        value = getattr(args, name)
+        value = getattr(args, name, None)
+        if isinstance(value, tuple):
+            value = list(value)                 # as the saved config holds it
         if value is not None and name in saved and value != saved[name]:
             changed.append(f"--{name.replace('_', '-')} {value} (saved {saved[name]})")
     if getattr(args, "learner", None) is not None and args.learner != trainer.learner.name:
         changed.append(f"--learner {args.learner} (saved {trainer.learner.name})")
+    if trainer.learner.name == "tabular":
+        for name in DEEP_ONLY:
+            if getattr(args, name, None) is not None:
+                changed.append(f"--{name.replace('_', '-')} (a deep learner option; the saved run is tabular)")
     if trainer.learner.name == "deep":
         for name in _TABULAR_ONLY:
             if getattr(args, name, None) is not None:

@@ -136,6 +136,8 @@ def make_env(env_id: str, kwargs: Mapping[str, Any] | Iterable[tuple[str, Any]] 
 
     arguments = dict(kwargs)
     module, sep, _ = str(env_id).partition(":")
+    if not sep and str(env_id).startswith(("MiniGrid-", "BabyAI-")):
+        module, sep = "minigrid", ":"          # Minigrid's ids, with the package that registers them
     if sep and module:
         try:
             import_from_cwd(module)     # Gymnasium imports it too; this finds one in the working directory

@@ -9,6 +9,8 @@
     reached the goal (the episode ends with a positive reward);
   - ``<colour>_<type>``: an object the agent carries or faces (``red_ball``, ``blue_key``).
 
+  ``minigrid_labeller.propositions`` is the set of every name it can give.
+
   Use it with any Minigrid env: ``--env minigrid:MiniGrid-DoorKey-5x5-v0 --labeller
   ltlaux.envs.minigrid:minigrid_labeller --learner deep`` (``minigrid:`` imports the package,
   which registers the envs).
@@ -75,6 +77,11 @@ def minigrid_labeller(obs: Any, info: Mapping[str, Any], reward: float, terminat
     if terminated and reward > 0:
         out.add("goal")
     return frozenset(out)
+
+
+#: Every name :func:`minigrid_labeller` can give (the probe for unknown task names trusts them)
+minigrid_labeller.propositions = frozenset(  # type: ignore[attr-defined]
+    {"key", "door", "goal"} | {f"{c}_{k}" for c in _COLOURS for k in ("door", "key", "ball", "box", "goal", "lava")})
 
 
 class MinigridState:

@@ -136,6 +136,8 @@ class PaperConfig:
         wrappers: ``"module:callable"`` names of wrappers applied to the ``env_id``'s env in
             order, ``wrapper(env) -> env`` (:func:`ltlaux.envs.loading.make_env`), e.g.
             ``"ltlaux.envs.minigrid:MinigridState"`` for the tabular learner on Minigrid.
+        deep: the deep learner's own settings over :data:`PAPER_DEEP` (``DeepConfig`` fields
+            such as ``num_envs``, ``features``, ``device``, ``batch_size``), as pairs.
         check_tasks: generate only auxiliary tasks the env can satisfy, with its
             episode-ending objects where they can still be satisfied
             (:mod:`ltlaux.generation.feasibility`; both generated conditions and the random
@@ -172,10 +174,16 @@ class PaperConfig:
     labeller: str | None = None
     wrappers: tuple[str, ...] = ()
     check_tasks: bool = True
+    deep: tuple[tuple[str, Any], ...] = ()
 
     def __post_init__(self) -> None:
         if self.learner not in ("tabular", "deep"):
             raise ConfigError(f"expected learner 'tabular' or 'deep', got {self.learner!r}")
+        object.__setattr__(self, "deep", tuple(sorted((str(k), tuple(v) if isinstance(v, list) else v)
+                                                      for k, v in dict(self.deep).items())))
+        if self.deep and self.learner != "deep":
+            raise ConfigError(f"expected learner 'deep' with deep settings, got {dict(self.deep)!r} with the tabular "
+                              "learner")
         if self.env_id is not None:
             if not isinstance(self.env_id, str) or not self.env_id:
                 raise ConfigError(f"expected env_id a Gymnasium environment id, got {self.env_id!r}")
@@ -241,6 +249,9 @@ class PaperConfig:
         >>> cfg = PaperConfig(learner="deep").with_changes(steps=100, eval_interval=50)
         >>> d = cfg.learner_for("ours", seed=2); type(d).__name__, d.steps, d.seed, d.hidden
         ('DeepConfig', 100, 2, (128, 128))
+        >>> PaperConfig(learner="deep", deep={"num_envs": 2, "features": "flat"}).with_changes(
+        ...     steps=100, eval_interval=50).learner_for("ours", 0).num_envs
+        2
         """
         tcfg = self.train_for(condition, seed)
         if self.learner != "deep":
@@ -249,7 +260,7 @@ class PaperConfig:
 
         return DeepConfig(gamma=tcfg.gamma, epsilon=tcfg.epsilon, horizon=tcfg.horizon, steps=tcfg.steps,
                           eval_interval=tcfg.eval_interval, eval_episodes=tcfg.eval_episodes, seed=tcfg.seed,
-                          **PAPER_DEEP)
+                          **(PAPER_DEEP | dict(self.deep)))
 
     def with_changes(self, **changes: Any) -> PaperConfig:
         """A copy with some fields changed; TrainConfig fields (``steps``, ``q_init``...) go to ``train``.
@@ -288,6 +299,7 @@ class PaperConfig:
         d["overrides"] = overrides
         d["env_args"] = dict(self.env_args)
         d["wrappers"] = list(self.wrappers)
+        d["deep"] = {k: list(v) if isinstance(v, tuple) else v for k, v in self.deep}
         return d
 
     @classmethod
@@ -313,6 +325,8 @@ class PaperConfig:
             data["env_args"] = _env_args(data["env_args"] or {})
         if "wrappers" in data:
             data["wrappers"] = tuple(data["wrappers"] or ())
+        if "deep" in data:
+            data["deep"] = tuple((data["deep"] or {}).items())
         known = {f.name for f in dataclasses.fields(cls)}
         return cls(**{k: v for k, v in data.items() if k in known}, train=PAPER_TRAIN.replace(**train),
                    overrides=triples)

@@ -131,6 +131,9 @@ def load_trainer_fields(env: Any, path: str | os.PathLike[str], labeller: Any = 
     if meta.get("route") == "step":
         world = None
         extra = _step_fields(env, path, meta, bank, labeller, arrays["state"])
+        from ltlaux.learning.vector import vectorised
+
+        extra["stepper"] = vectorised(extra["stepper"], config)
     else:
         world = world_of(env)
         fingerprint = world_fingerprint(world)

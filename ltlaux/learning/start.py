@@ -42,7 +42,7 @@ def resolve_learner(learner: str | None, config: RunConfig | None) -> tuple[str,
     >>> resolve_learner(None, None)
     ('tabular', TrainConfig(alpha=0.1, gamma=0.99, epsilon=0.1, q_init=0.0, horizon=1000, steps=200000, eval_interval=5000, seed=0, chunk_steps=100000, eval_episodes=None))
     >>> resolve_learner("deep", None)[1].batch_size
-    256
+    64
     >>> resolve_learner("deep", TrainConfig())
     Traceback (most recent call last):
     ...
@@ -163,6 +163,9 @@ def create(
         from ltlaux.learning.stepping import StepSource
 
         stepper = StepSource.open(env, dfas, labeller, seed=config.seed)    # checks the actions first
+        from ltlaux.learning.vector import vectorised
+
+        stepper = vectorised(stepper, config)         # num_envs > 1 (the deep learner): gymnasium.vector
         if name == "tabular":
             check_indexable(getattr(env, "observation_space", None))
         letters, start_letter, start = stepper.letters, stepper.start_letter, stepper.start

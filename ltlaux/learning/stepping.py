@@ -364,16 +364,21 @@ class StepSource:
         self._start_episode(tr, s, self.letter(obs, info))
         return obs, s
 
+    def starts(self, tr: Any, letter: int | None) -> Any:
+        """Every task's automaton state at a reset whose label has column ``letter``: the first
+        reset's (``task_start``) for the first label (or ``None``), else that label's (a start
+        that varies)."""
+        if letter is None or letter == self.start_letter:
+            return tr.bank.task_start
+        return tr.bank.start_states(tr.bank.letters[letter])
+
     def _start_episode(self, tr: Any, s: int, letter: int | None = None) -> None:
         """The episode's task starts where the reset label leaves it: the first reset's states
         when the label is the first one, else that label's (a start that varies)."""
         state = tr.state
         episode = int(state[S_EPISODE])
         task = int(tr.episode_tasks[episode % len(tr.episode_tasks)])
-        if letter is None or letter == self.start_letter:
-            state[S_UB] = tr.bank.task_start[task]
-        else:
-            state[S_UB] = tr.bank.start_states(tr.bank.letters[letter])[task]
+        state[S_UB] = self.starts(tr, letter)[task]
         state[S_CELL] = s
         tr.visits[s] += 1
         tr.visits_current[s] += 1
@@ -431,8 +436,7 @@ class StepSource:
         for t in range(num_tasks):
             obs[t], info = env_call(self.eval_envs[t].reset, "reset")
             l = self.letter(obs[t], info)
-            start = tr.bank.task_start if l == self.start_letter else tr.bank.start_states(tr.bank.letters[l])
-            u[t] = int(start[t])
+            u[t] = int(self.starts(tr, l)[t])
         states = tr.bank
         success[:] = u == states.accept_id
         active = u < states.num_states

@@ -32,6 +32,7 @@ from ltlaux.learning.behaviour import Behaviour
 from ltlaux.learning.checkpoint import checkpoint_path as _as_checkpoint_path
 from ltlaux.learning.config import RunConfig
 from ltlaux.learning.results import TrainingRun
+from ltlaux.learning.scalars import ScalarLog, logging_to
 from ltlaux.learning.start import resolve_learner
 from ltlaux.learning.trainer import Progress, Trainer
 
@@ -57,6 +58,7 @@ def train(
     progress: Progress | None = None,
     checkpoint_path: str | os.PathLike[str] | None = None,
     checkpoint_every: int | None = None,
+    tensorboard: str | os.PathLike[str] | None = None,
 ) -> TrainingRun:
     """Learn ``target`` and every auxiliary task at once from one behaviour's experience.
 
@@ -84,7 +86,9 @@ def train(
     - ``progress``: called with the number of steps of each finished stretch;
     - ``checkpoint_path`` / ``checkpoint_every``: save the run atomically as it goes
       (continue it with :func:`resume`; a step-route run resumes at a new episode);
-      ``checkpoint_every`` needs a ``checkpoint_path``.
+      ``checkpoint_every`` needs a ``checkpoint_path``;
+    - ``tensorboard``: a directory for TensorBoard scalars (success per task, loss, epsilon,
+      steps/s: :mod:`ltlaux.learning.scalars`; extra ``tensorboard``).
 
     ``behaviour``, ``config`` and ``seed`` given by position still work for one release,
     with a ``DeprecationWarning``. A task whose acceptance can be left again (a weak ``X``,
@@ -122,9 +126,12 @@ def train(
         _as_checkpoint_path(checkpoint_path)           # fail before training, not at the first save
     if checkpoint_every is not None and checkpoint_path is None:
         raise ConfigError(f"expected a checkpoint_path with checkpoint_every={checkpoint_every}, got none")
+    if tensorboard is not None:
+        ScalarLog.check(tensorboard)                    # fail before training, not at the first write
     trainer = Trainer.create(env, target, aux_tasks, behaviour, config, seed, warm_start, labeller=labeller,
                              route=route, learner=learner, features=features)
-    return trainer.run(progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)
+    with logging_to(trainer, tensorboard):
+        return trainer.run(progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)
 
 
 def resume(
@@ -136,6 +143,7 @@ def resume(
     features: Any = None,
     progress: Progress | None = None,
     checkpoint_every: int | None = None,
+    tensorboard: str | os.PathLike[str] | None = None,
 ) -> TrainingRun:
     """Continue a saved run of either learner to ``steps`` total steps (default: its configured ``steps``).
 
@@ -157,10 +165,13 @@ def resume(
     (True, [0, 100, 200, 300, 400, 500, 600])
     >>> tmp.cleanup()
     """
+    if tensorboard is not None:
+        ScalarLog.check(tensorboard)
     trainer = Trainer.load(env, checkpoint_path, labeller=labeller, features=features)
     if steps is not None:
         check_int("steps", steps, trainer.step, " (the checkpoint's step)")
-    return trainer.run(steps, progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)
+    with logging_to(trainer, tensorboard):
+        return trainer.run(steps, progress=progress, checkpoint_path=checkpoint_path, checkpoint_every=checkpoint_every)
 
 
 #: Names this module used to re-export (``ltlaux/_moved.py``).

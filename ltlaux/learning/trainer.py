@@ -62,7 +62,9 @@ class UnusedNamesWarning(UserWarning):
     """On the step route with a labeller of your own, once after :data:`PROBE_STEPS` steps (or
     the run, if shorter): task propositions the labeller never gave (a typo such as ``gaol``
     for ``goal``: the task can never progress on them), with the names it gave that no task
-    uses beside them.
+    uses beside them. A labeller with a ``propositions`` attribute (the names it can give,
+    as :func:`ltlaux.envs.minigrid.minigrid_labeller` has) is trusted for those names: a
+    goal not reached yet is not a typo.
 
     >>> issubclass(UnusedNamesWarning, UserWarning)
     True
@@ -144,6 +146,8 @@ class Trainer:
     time_limit: int | None = None
     automata: tuple[Any, ...] | None = None
     learner: Any = None
+    #: a :class:`~ltlaux.learning.scalars.ScalarLog` (TensorBoard), or ``None``
+    scalars: Any = None
 
     def __post_init__(self) -> None:
         if self.learner is None:                      # a tabular run (its bank holds the Q tables)
@@ -243,6 +247,8 @@ class Trainer:
         self.curve_returns.append(e.returns)
         self.curve_normalised.append(e.normalised)
         self.curve_lengths.append(e.lengths)
+        if self.scalars is not None:
+            self.scalars.evaluation(self, e.success)
 
     def _stretch(self, uniforms: np.ndarray) -> None:
         if self.stepper is not None:
@@ -267,6 +273,8 @@ class Trainer:
             next_eval = (self.step // cfg.eval_interval + 1) * cfg.eval_interval
             n = min(cfg.chunk_steps, next_eval - self.step, until - self.step)
             self._stretch(self.rng.random((n, 2)))
+            if self.scalars is not None:
+                self.scalars.stretch(self, n)
             if self.stepper is not None and not self._probed:
                 if self._probe_from is None:
                     self._probe_from = self.step - n       # a resumed run probes its own steps
@@ -342,6 +350,9 @@ class Trainer:
         if self.stepper.props is None:
             return                  # automata that do not name their propositions
         missing, unused = self.stepper.unused_names(self.stepper.props)
+        declared = getattr(self.stepper.labeller, "propositions", None)
+        if declared is not None:     # names the labeller says it gives (a goal not reached yet is no typo)
+            missing = [m for m in missing if m not in declared]
         if not missing or self.stepper.own_labels:
             return                  # extra names are harmless; an env's own labels are checked by the env
         import warnings

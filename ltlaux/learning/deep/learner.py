@@ -42,8 +42,8 @@ import torch.nn.functional as F
 from ltlaux.errors import CheckpointError, ConfigError
 from ltlaux.learning.checkpoint import jsonable_rng_state, rng_from
 from ltlaux.learning.deep.config import DeepConfig
-from ltlaux.learning.deep.features import CallableFeatures, Features, features_for
-from ltlaux.learning.deep.network import Adam, QNetwork
+from ltlaux.learning.deep.features import FEATURE_KINDS, CallableFeatures, Features, ModuleFeatures, features_for
+from ltlaux.learning.deep.network import Adam, QNetwork, resolve_device
 from ltlaux.learning.deep.replay import ReplayBuffer
 from ltlaux.learning.learner import Learner, StepHooks
 from ltlaux.learning.counters import S_CELL, S_EP_STEP, S_STEPS, S_UB
@@ -60,15 +60,20 @@ def make_features(features: Any, observation_space: Any) -> Features:
     >>> make_features(5, gym.spaces.Discrete(3))
     Traceback (most recent call last):
     ...
-    ltlaux.errors.ConfigError: expected features a Features, a callable obs -> vector or None, got int
+    ltlaux.errors.ConfigError: expected features a Features, a torch module, a callable obs -> vector, one of auto, cnn, flat or None, got int
     """
     if features is None:
         return features_for(observation_space)
+    if isinstance(features, str):
+        return features_for(observation_space, features)
     if isinstance(features, Features):
         return features
+    if isinstance(features, torch.nn.Module):
+        return ModuleFeatures(features, observation_space.sample())
     if callable(features):
         return CallableFeatures(features, observation_space.sample())
-    raise ConfigError(f"expected features a Features, a callable obs -> vector or None, got {type(features).__name__}")
+    raise ConfigError("expected features a Features, a torch module, a callable obs -> vector, one of "
+                      f"{', '.join(FEATURE_KINDS)} or None, got {type(features).__name__}")
 
 
 class DeepLearner(Learner):
@@ -89,31 +94,41 @@ class DeepLearner(Learner):
             raise ConfigError(f"expected config a DeepConfig for the deep learner, got {type(config).__name__}")
         self.states = states
         self.config = config
-        self.features = make_features(features, observation_space)
+        self.features = make_features(config.features if features is None else features, observation_space)
         self.num_actions = int(num_actions)
         self.rng = np.random.default_rng([int(config.seed), 1])
         init_seed = int(self.rng.integers(2**62))
         self.sparse = int(getattr(self.features, "hot", 0)) > 0
+        self.device = resolve_device(config.device)
         self.online = QNetwork(self.features.dim, max(states.num_states, 1), self.num_actions, config.hidden,
-                               seed=init_seed, sparse=self.sparse)
+                               seed=init_seed, sparse=self.sparse, extractor=self._extractor()).to(self.device)
         self.target = copy.deepcopy(self.online)
         for p in self.target.parameters():
             p.requires_grad_(False)
         self.optimiser = Adam(self.online.parameters(), lr=config.lr)
-        sample = np.asarray(observation_space.sample())
+        sample = self.features.pack(observation_space.sample())
+        self.pack = self.features.pack
         self.buffer = ReplayBuffer(config.buffer_size, sample.shape, sample.dtype)
         self.updates = 0
+        self.random_actions = False           # set from the trainer's behaviour (step_hooks, Trainer)
+        self._loss_sum: Any = 0.0
+        self._loss_count = 0
         self.timing = {"update": 0.0, "act": 0.0}
         self._obs: Any = None
         self._action = 0
 
     # -- the network -------------------------------------------------------------------------
 
+    def _extractor(self) -> Any:
+        """The features' module factory (``None`` when the features add no module)."""
+        return None if self.sparse or not self.features.has_module else self.features.module
+
     def _x(self, observations: Any) -> torch.Tensor:
+        """The network's input of packed observations (on the learner's device)."""
         batch = np.asarray(observations)
         if self.sparse:
-            return torch.from_numpy(self.features.indices(batch))
-        return torch.from_numpy(self.features.batch(batch))
+            return torch.from_numpy(self.features.indices(batch)).to(self.device)
+        return torch.from_numpy(self.features.batch(batch)).to(self.device)
 
     def q_values(self, observations: Any, states: np.ndarray, network: Any = None) -> torch.Tensor:
         """``Q(features(obs), u)`` of a batch, ``(N, A)`` (the online network by default).
@@ -121,13 +136,14 @@ class DeepLearner(Learner):
         Terminal ids (no value) are read as state 0; callers mask them."""
         u = torch.from_numpy(np.where(np.asarray(states) >= self.states.num_states, 0, states).astype(np.int64))
         with torch.no_grad():
-            return (network or self.online)(self._x(observations), u)
+            return (network or self.online)(self._x(observations), u.to(self.device))
 
     def greedy(self, observations: list[Any], rows: np.ndarray, states: np.ndarray) -> np.ndarray:
         """``argmax_a Q(obs, u)`` of every pair, one batched forward pass (ties: the lowest)."""
         if len(observations) == 0:
             return np.zeros(0, dtype=np.int64)
-        return torch.argmax(self.q_values(np.stack([np.asarray(o) for o in observations]), states), dim=1).numpy()
+        packed = np.stack([self.pack(o) for o in observations])
+        return torch.argmax(self.q_values(packed, states), dim=1).cpu().numpy()
 
     def targets(self, batch: dict[str, np.ndarray]) -> torch.Tensor:
         """The regression targets of a minibatch: ``r + gamma * (1 - done) * Q_target(s', u', a*)``,
@@ -136,10 +152,11 @@ class DeepLearner(Learner):
         bootstrap."""
         cfg = self.config
         n = self.states.num_states
+        dev = self.device
         x2 = self._x(batch["next_obs"])
-        u2 = torch.from_numpy(np.where(batch["next_state"] >= n, 0, batch["next_state"]).astype(np.int64))
-        done = torch.from_numpy(np.asarray(batch["done"], dtype=bool))
-        r = torch.from_numpy(np.asarray(batch["reward"], dtype=np.float32))
+        u2 = torch.from_numpy(np.where(batch["next_state"] >= n, 0, batch["next_state"]).astype(np.int64)).to(dev)
+        done = torch.from_numpy(np.asarray(batch["done"], dtype=bool)).to(dev)
+        r = torch.from_numpy(np.asarray(batch["reward"], dtype=np.float32)).to(dev)
         with torch.no_grad():
             q_next_target = self.target(x2, u2)
             if cfg.double:
@@ -153,15 +170,31 @@ class DeepLearner(Learner):
         cfg = self.config
         b = self.buffer.sample(self.rng, cfg.batch_size, self.states, cfg.relabel)
         y = self.targets(b)
-        q = self.online(self._x(b["obs"]), torch.from_numpy(b["state"])).gather(
-            1, torch.from_numpy(b["action"])[:, None]).squeeze(1)
+        dev = self.device
+        q = self.online(self._x(b["obs"]), torch.from_numpy(b["state"]).to(dev)).gather(
+            1, torch.from_numpy(b["action"]).to(dev)[:, None]).squeeze(1)
         loss = F.huber_loss(q, y, delta=cfg.huber_delta)
+        self._loss_sum = self._loss_sum + loss.detach()
+        self._loss_count += 1
         self.optimiser.zero_grad()
         loss.backward()
         torch.nn.utils.clip_grad_norm_(self.online.parameters(), cfg.max_grad_norm)
         self.optimiser.step()
         self.updates += 1
         self.sync_target()
+
+    def take_loss(self) -> float | None:
+        """The mean loss of the updates since the last call (``None`` if none), for TensorBoard.
+
+        >>> import gymnasium as gym
+        >>> from ltlaux.learning.states import TaskStates
+        >>> DeepLearner(TaskStates.from_tasks(["F a"]), DeepConfig(hidden=(4,)), gym.spaces.Discrete(3), 2).take_loss()
+        """
+        if self._loss_count == 0:
+            return None
+        mean = float(self._loss_sum) / self._loss_count
+        self._loss_sum, self._loss_count = 0.0, 0
+        return mean
 
     def sync_target(self) -> None:
         """After an update: Polyak averaging ``target <- (1 - tau) target + tau online`` when
@@ -180,9 +213,11 @@ class DeepLearner(Learner):
         """``(choose, observe)``: store, update on schedule, act epsilon-greedy (see :mod:`ltlaux.learning.learner`)."""
         cfg = self.config
         states = self.states
-        random_actions = bool(tr.behaviour.random_actions)
+        random_actions = self.random_actions = bool(tr.behaviour.random_actions)
         num_actions = self.num_actions
         buffer = self.buffer
+        pack = self.pack
+        train_to = self.train_to
 
         def choose(obs: Any, s: int, ub: int, r1: float, r2: float) -> int:
             eps = cfg.epsilon_at(int(tr.state[S_STEPS]))
@@ -190,7 +225,7 @@ class DeepLearner(Learner):
                 a = min(int(r2 * num_actions), num_actions - 1)
             else:
                 t0 = time.perf_counter()
-                a = int(torch.argmax(self.q_values(np.asarray(obs)[None], np.array([ub])), dim=1)[0])
+                a = int(torch.argmax(self.q_values(self.pack(obs)[None], np.array([ub])), dim=1)[0])
                 self.timing["act"] += time.perf_counter() - t0
             self._obs, self._action = obs, a
             return a
@@ -200,14 +235,10 @@ class DeepLearner(Learner):
             ub = int(state[S_UB])
             n = states.num_states
             if ub < n or cfg.relabel == "all":      # a step from a decided start has no behaviour state to store
-                buffer.add(self._obs, self._action, obs2, column=l, terminated=bool(flags & 1), state=ub)
+                buffer.add(pack(self._obs), self._action, pack(obs2), column=l, terminated=bool(flags & 1), state=ub)
             steps = int(state[S_STEPS]) + 1
             state[S_STEPS] = steps
-            if steps >= cfg.learning_starts and steps % cfg.train_every == 0:
-                t0 = time.perf_counter()
-                for _ in range(cfg.gradient_steps):
-                    self._update()
-                self.timing["update"] += time.perf_counter() - t0
+            train_to(steps - 1, steps)             # the schedule vectorised collection follows too
             ub2 = ub if ub >= n else int(states.delta[ub, l])
             state[S_UB] = ub2
             state[S_EP_STEP] += 1
@@ -220,6 +251,65 @@ class DeepLearner(Learner):
             return choose(obs2, s2, ub2, r1, r2)
 
         return choose, observe, True
+
+    # -- vectorised collection (ltlaux.learning.vector) ------------------------------------------
+
+    def act_batch(self, packed: np.ndarray, ub: np.ndarray, r1: np.ndarray, r2: np.ndarray, step: int) -> np.ndarray:
+        """The behaviour's actions of ``N`` sub-envs: epsilon-greedy on each one's automaton
+        state ``ub`` (random for a decided state or a random behaviour), one forward pass for the
+        greedy ones; ``r1``, ``r2``: each sub-env's uniforms, as :meth:`step_hooks`' ``choose``.
+
+        >>> import gymnasium as gym
+        >>> from ltlaux.learning.states import TaskStates
+        >>> learner = DeepLearner(TaskStates.from_tasks(["F a"]), DeepConfig(hidden=(4,), epsilon_start=0.5,
+        ...                       epsilon=0.5), gym.spaces.Discrete(3), 4)
+        >>> learner.act_batch(np.array([0, 1]), np.array([0, 0]), np.array([0.1, 0.1]), np.array([0.0, 0.99]), 0).tolist()
+        [0, 3]
+        """
+        n = self.num_actions
+        actions = np.minimum((np.asarray(r2) * n).astype(np.int64), n - 1)
+        eps = self.config.epsilon_at(int(step))
+        greedy = (np.asarray(r1) >= eps) & (np.asarray(ub) < self.states.num_states)
+        if self.random_actions:
+            greedy[:] = False
+        if greedy.any():
+            t0 = time.perf_counter()
+            idx = np.flatnonzero(greedy)
+            actions[idx] = torch.argmax(self.q_values(packed[idx], np.asarray(ub)[idx]), dim=1).cpu().numpy()
+            self.timing["act"] += time.perf_counter() - t0
+        return actions
+
+    def store_batch(self, packed: np.ndarray, actions: np.ndarray, next_packed: np.ndarray, columns: np.ndarray,
+                    terminated: np.ndarray, ub: np.ndarray) -> None:
+        """Store ``N`` real transitions at once (``ub``: each one's behaviour state; with
+        ``relabel="behaviour"`` a transition from a decided start has none and is not stored)."""
+        rows = (packed, actions, next_packed, columns, terminated, np.asarray(ub))
+        if self.config.relabel != "all":
+            keep = rows[-1] < self.states.num_states
+            rows = tuple(np.asarray(x)[keep] for x in rows)
+        self.buffer.add_batch(*rows)
+
+    def train_to(self, before: int, after: int) -> None:
+        """The updates due as the step count goes from ``before`` to ``after``: ``gradient_steps``
+        for every multiple of ``train_every`` passed at or after ``learning_starts``.
+
+        >>> import gymnasium as gym
+        >>> from ltlaux.learning.states import TaskStates
+        >>> learner = DeepLearner(TaskStates.from_tasks(["F a"], letters=[()]), DeepConfig(hidden=(4,), train_every=4,
+        ...                       learning_starts=8, batch_size=2), gym.spaces.Discrete(3), 2)
+        >>> learner.buffer.add(0, 1, 1, column=0, terminated=False, state=0)
+        >>> learner.train_to(0, 8), learner.updates, learner.train_to(8, 16), learner.updates
+        (None, 1, None, 3)
+        """
+        cfg = self.config
+        low = max(int(before), cfg.learning_starts - 1)
+        due = max(0, int(after) // cfg.train_every - low // cfg.train_every)
+        if due == 0 or self.buffer.size == 0:
+            return
+        t0 = time.perf_counter()
+        for _ in range(due * cfg.gradient_steps):
+            self._update()
+        self.timing["update"] += time.perf_counter() - t0
 
     # -- checkpoints and policies ----------------------------------------------------------------
 
@@ -246,8 +336,9 @@ class DeepLearner(Learner):
             for name, net in (("online", self.online), ("target", self.target)):
                 keys = list(net.state_dict())
                 net.load_state_dict({k: torch.from_numpy(np.array(arrays[f"deep.{name}.{k}"])) for k in keys})
-            state = {"m": [torch.from_numpy(np.array(arrays[f"deep.adam.m.{i}"])) for i in range(len(self.optimiser.m))],
-                     "v": [torch.from_numpy(np.array(arrays[f"deep.adam.v.{i}"])) for i in range(len(self.optimiser.v))],
+            dev = self.device
+            state = {"m": [torch.from_numpy(np.array(arrays[f"deep.adam.m.{i}"])).to(dev) for i in range(len(self.optimiser.m))],
+                     "v": [torch.from_numpy(np.array(arrays[f"deep.adam.v.{i}"])).to(dev) for i in range(len(self.optimiser.v))],
                      "t": int(meta["adam_t"])}
             self.optimiser.load_state_dict(state)
         except (KeyError, RuntimeError) as exc:

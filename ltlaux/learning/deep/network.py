@@ -14,26 +14,90 @@ torch.Size([5, 4])
 from __future__ import annotations
 
 import math
+from typing import Any
 
 import torch
 from torch import nn
 
-__all__ = ["QNetwork", "Adam"]
+__all__ = ["QNetwork", "Adam", "ChannelsFirst", "SplitInputs", "resolve_device"]
+
+
+def resolve_device(device: str) -> torch.device:
+    """``"auto"``: CUDA where torch sees a GPU, else the CPU; ``"cpu"``, ``"cuda"`` (or
+    ``"cuda:1"``) as given.
+
+    >>> resolve_device("cpu")
+    device(type='cpu')
+    >>> str(resolve_device("auto")) in ("cpu", "cuda")
+    True
+    """
+    if device == "auto":
+        return torch.device("cuda" if torch.cuda.is_available() else "cpu")
+    if str(device).startswith("cuda") and not torch.cuda.is_available():
+        from ltlaux.errors import ConfigError
+
+        raise ConfigError(f"expected a CUDA device torch can use for device={device!r}, got none (this torch build "
+                          "or machine has no GPU; use device='auto' or 'cpu')")
+    if device == "mps" and not (getattr(torch.backends, "mps", None) and torch.backends.mps.is_available()):
+        from ltlaux.errors import ConfigError
+
+        raise ConfigError("expected an Apple GPU for device='mps', got none; use device='auto' or 'cpu'")
+    return torch.device(device)
+
+
+class ChannelsFirst(nn.Module):
+    """``(N, H, W, C) -> (N, C, H, W)``: Gymnasium's images into torch's convolutions.
+
+    >>> ChannelsFirst()(torch.zeros(2, 7, 5, 3)).shape
+    torch.Size([2, 3, 7, 5])
+    """
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """The permuted view."""
+        return x.permute(0, 3, 1, 2)
+
+
+class SplitInputs(nn.Module):
+    """Splits ``(N, sum of widths)`` into the entries of a ``Dict`` observation, reshapes
+    each to its shape, runs its module (``None``: flattened as it is) and concatenates.
+
+    >>> m = SplitInputs([None, nn.Linear(2, 1)], [(3,), (2,)]); m(torch.zeros(4, 5)).shape
+    torch.Size([4, 4])
+    """
+
+    def __init__(self, modules: list[nn.Module | None], shapes: list[tuple[int, ...]]) -> None:
+        super().__init__()
+        self.parts = nn.ModuleList([m if m is not None else nn.Flatten() for m in modules])
+        self.shapes = [tuple(s) for s in shapes]
+        self.widths = [int(math.prod(s)) for s in self.shapes]
+
+    def forward(self, x: torch.Tensor) -> torch.Tensor:
+        """Each entry through its module, concatenated."""
+        chunks = torch.split(x, self.widths, dim=1)
+        return torch.cat([m(c.reshape(-1, *s)).flatten(1) for m, c, s in zip(self.parts, chunks, self.shapes)], dim=1)
 
 
 class QNetwork(nn.Module):
-    """An MLP over ``[features, one-hot(state)]`` with ReLU hidden layers.
+    """An MLP over ``[features, one-hot(state)]`` with ReLU hidden layers, after an optional
+    feature ``extractor`` (the CNN of an image observation) that learns with it.
 
     >>> a = QNetwork(2, 3, 4, hidden=(16, 16), seed=7); b = QNetwork(2, 3, 4, hidden=(16, 16), seed=7)
     >>> all(torch.equal(x, y) for x, y in zip(a.state_dict().values(), b.state_dict().values()))
     True
+    >>> from ltlaux.learning.deep.features import Image
+    >>> cnn = QNetwork(Image((5, 5, 3)).dim, 2, 3, hidden=(8,), seed=0, extractor=Image((5, 5, 3)).module)
+    >>> cnn(torch.zeros(4, 5, 5, 3), torch.tensor([0, 1, 0, 1])).shape
+    torch.Size([4, 3])
     """
 
     def __init__(self, feature_dim: int, num_states: int, num_actions: int, hidden: tuple[int, ...] = (256, 256),
-                 seed: int = 0, sparse: bool = False) -> None:
+                 seed: int = 0, sparse: bool = False, extractor: Any = None) -> None:
         super().__init__()
         g = torch.Generator().manual_seed(int(seed))
         width = hidden[0]
+        #: ``extractor(generator)`` makes the module before the first layer (``None``: none)
+        made = extractor(g) if extractor is not None else None
+        self.extractor: nn.Module | None = made
         #: ``sparse``: the input is the positions of the ones of a one-hot feature
         #: vector, ``(N, k)`` long, looked up (the same function as the dense layer)
         self.sparse = bool(sparse)
@@ -72,6 +136,8 @@ class QNetwork(nn.Module):
         """
         if self.sparse:
             h = self.obs_in(features).sum(dim=1) + self.obs_bias
+        elif self.extractor is not None:
+            h = self.obs_in(self.extractor(features))
         else:
             h = self.obs_in(features)
         return self.body(h + self.state_in(states))
@@ -109,14 +175,20 @@ class Adam:
         self.t += 1
         b1, b2 = self.betas
         c1, c2 = 1.0 - b1 ** self.t, 1.0 - b2 ** self.t
-        for p, m, v in zip(self.params, self.m, self.v):
-            if p.grad is None:
-                continue
-            g = p.grad
-            m.mul_(b1).add_(g, alpha=1.0 - b1)
-            v.mul_(b2).addcmul_(g, g, value=1.0 - b2)
-            denom = (v.sqrt() / math.sqrt(c2)).add_(self.eps)
-            p.addcdiv_(m, denom, value=-self.lr / c1)
+        live = [(p, m, v) for p, m, v in zip(self.params, self.m, self.v) if p.grad is not None]
+        if not live:
+            return
+        ps, ms, vs = (list(x) for x in zip(*live))
+        gs = [p.grad for p in ps]
+        # the same update as one loop per parameter, one multi-tensor call per operation
+        torch._foreach_mul_(ms, b1)
+        torch._foreach_add_(ms, gs, alpha=1.0 - b1)
+        torch._foreach_mul_(vs, b2)
+        torch._foreach_addcmul_(vs, gs, gs, value=1.0 - b2)
+        denom = torch._foreach_sqrt(vs)
+        torch._foreach_div_(denom, math.sqrt(c2))
+        torch._foreach_add_(denom, self.eps)
+        torch._foreach_addcdiv_(ps, ms, denom, value=-self.lr / c1)
 
     def state_dict(self) -> dict[str, object]:
         """Moments and step count (tensors copied)."""

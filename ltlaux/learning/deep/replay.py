@@ -69,6 +69,33 @@ class ReplayBuffer:
         self.size = min(self.size + 1, self.capacity)
         self.added += 1
 
+    def add_batch(self, obs: np.ndarray, action: np.ndarray, next_obs: np.ndarray, column: np.ndarray,
+                  terminated: np.ndarray, state: np.ndarray) -> None:
+        """Store ``N`` transitions at once (the same as ``N`` :meth:`add` calls in order).
+
+        >>> one, many = ReplayBuffer(3, (), np.int64), ReplayBuffer(3, (), np.int64)
+        >>> for k in range(4):
+        ...     one.add(k, k, k + 1, column=k, terminated=False, state=0)
+        >>> many.add_batch(np.arange(4), np.arange(4), np.arange(1, 5), np.arange(4), np.zeros(4, bool), np.zeros(4, int))
+        >>> many.obs.tolist() == one.obs.tolist(), many.pos == one.pos, many.added
+        (True, True, 4)
+        """
+        n = len(action)
+        idx = (self.pos + np.arange(n)) % self.capacity
+        if n > self.capacity:                 # only the last capacity ones survive, as with add
+            idx, sl = idx[-self.capacity:], slice(n - self.capacity, n)
+        else:
+            sl = slice(0, n)
+        self.obs[idx] = np.asarray(obs)[sl]
+        self.next_obs[idx] = np.asarray(next_obs)[sl]
+        self.action[idx] = np.asarray(action)[sl]
+        self.column[idx] = np.asarray(column)[sl]
+        self.terminated[idx] = np.asarray(terminated)[sl]
+        self.state[idx] = np.asarray(state)[sl]
+        self.pos = int((self.pos + n) % self.capacity)
+        self.size = min(self.size + n, self.capacity)
+        self.added += n
+
     def sample(self, rng: np.random.Generator, batch_size: int, states: Any, relabel: str) -> dict[str, np.ndarray]:
         """``batch_size`` rows drawn uniformly with replacement (one ``rng.integers`` call),
         relabelled from ``states``' tables: ``done`` is the automaton's end or the env's termination.

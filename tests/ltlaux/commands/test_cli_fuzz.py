@@ -27,6 +27,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from ltlaux.cli import build_parser, main
+from tests.ltlaux.generation.chat_server import serve
 from tests.strategies import CLI_FORMULAS, CLI_TRACES, cli_numbers, cli_paths
 
 ROOT = Path(tempfile.mkdtemp(prefix="ltlaux-fuzz-"))
@@ -64,7 +65,7 @@ def _value(action: argparse.Action) -> st.SearchStrategy:
     if kind in (int, float):
         return cli_numbers(kind)
     if name in ("checkpoint", "resume", "warm_start", "png", "plot", "out", "cache_dir", "map", "map_path",
-                "objects", "objects_path", "model"):
+                "objects", "objects_path", "model", "tensorboard"):
         return cli_paths(str(ROOT))
     if name in ("trace",):
         return st.sampled_from(CLI_TRACES)
@@ -135,9 +136,28 @@ def _cap(argv: list[str], flag: str, high: int, low: int = 0) -> list[str]:
     return out
 
 
+#: A chat-completions server for ``describe`` and ``generate --describe`` (set by :func:`_describer_server`).
+DESCRIBER_URL = ["http://127.0.0.1:1/v1"]
+
+
+@pytest.fixture(scope="module", autouse=True)
+def _describer_server():
+    """Every describer case asks this server (never the local model): it answers a generic description."""
+    answer = json.dumps({"choices": [{"message": {"content": "An object of the house."}}]}).encode()
+    with serve(lambda body: (200, answer)) as server:
+        DESCRIBER_URL[0] = server.url
+        yield
+
+
 def budget(argv: list[str]) -> list[str]:
-    """Keep every case cheap: small step budgets, the hashing encoder, few seeds and tasks."""
+    """Keep every case cheap: small step budgets, the hashing encoder, few seeds and tasks,
+    describers that ask the module's server."""
     command = argv[0]
+    server = ["--describer", "openai", "--endpoint", DESCRIBER_URL[0], "--retries", "0", "--timeout", "10"]
+    if command == "describe":
+        argv = argv + server + ["--model", "fuzz"]
+    if command == "generate" and "--describe" in argv:
+        argv = argv + server + ["--llm", "fuzz"]
     if command == "train":
         if "--steps" not in argv:
             argv = argv + ["--steps", "1500"]
@@ -153,6 +173,8 @@ def budget(argv: list[str]) -> list[str]:
             argv = argv + ["--explore-steps", "300"]       # an env without a catalogue is explored for its objects
         argv = _cap(argv, "--explore-steps", 1000)
         argv = [w for w in argv if w != "minilm"] + ["--encoder", "hashing"]
+        for flag, high in (("--num-envs", 4), ("--buffer-size", 10**5), ("--batch-size", 512), ("--gradient-steps", 4)):
+            argv = _cap(argv, flag, high)                # the deep learner's sizes: memory and time
     if command in ("generate", "clusters"):
         argv = [w for w in argv if w != "minilm"] + ["--encoder", "hashing"]
         argv = _cap(argv, "--n", 6)
@@ -223,6 +245,7 @@ def _fuzz(command: str, examples: int):
 
 #: cases per command: the cheap ones get many, train and the embedding commands fewer.
 EXAMPLES = {"check": 900, "compile": 700, "house": 250, "generate": 300, "clusters": 100, "train": 250,
+            "describe": 150,
             "experiment paper": 400, "experiment sensitivity": 200, "experiment worlds": 150, "demo": 300}
 
 #: ``LTLAUX_FUZZ_SCALE=5`` runs five times as many cases (a longer hunt than make test's).
@@ -233,6 +256,7 @@ test_fuzz_check = _fuzz("check", EXAMPLES["check"])
 test_fuzz_compile = _fuzz("compile", EXAMPLES["compile"])
 test_fuzz_house = _fuzz("house", EXAMPLES["house"])
 test_fuzz_generate = _fuzz("generate", EXAMPLES["generate"])
+test_fuzz_describe = _fuzz("describe", EXAMPLES["describe"])
 test_fuzz_clusters = _fuzz("clusters", EXAMPLES["clusters"])
 test_fuzz_train = _fuzz("train", EXAMPLES["train"])
 test_fuzz_experiment = _fuzz("experiment paper", EXAMPLES["experiment paper"])

@@ -84,3 +84,21 @@ def test_a_run_advanced_in_stretches_probes_after_the_probe_not_after_the_first_
         for stop in range(50, 3 * PROBE_STEPS + 1, 50):
             trainer.advance(stop)
     assert _unused(caught) == [] and trainer._probed
+
+
+def test_names_a_labeller_declares_are_trusted_and_others_still_warned():
+    """A goal no random walk reached yet is no typo when the labeller says it gives it
+    (``minigrid_labeller.propositions``); a name outside its declaration is still a typo."""
+    def declaring(obs, info):
+        return frozenset({"hole"} if obs in (5, 7, 11, 12) else ())      # never "goal" in these runs
+
+    declaring.propositions = frozenset({"goal", "hole"})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        train(_lake(), "F(goal & F hole)", labeller=declaring, behaviour="random", steps=500, seed=0)
+        train(_lake(), "F(gaol & F hole)", labeller=declaring, behaviour="random", steps=500, seed=0)
+    assert _unused(caught) == ["task propositions the labeller never gave in 500 steps: gaol (it gave hole; a name "
+                               "it does not produce?)"]
+    from ltlaux.envs.minigrid import minigrid_labeller
+
+    assert {"key", "door", "goal", "red_ball", "yellow_key", "green_goal"} <= minigrid_labeller.propositions

@@ -89,5 +89,8 @@ def test_training_tracks_each_episode_from_its_own_start():
 def test_deep_learns_a_task_decided_by_the_start():
     from ltlaux.learning.deep.config import DeepConfig
 
-    run = ltlaux.train(env(), TASK, config=DeepConfig(steps=6_000, eval_interval=2_000, horizon=50), seed=0)
+    old_schedule = dict(hidden=(256, 256), batch_size=256, lr=1e-3, train_every=1, epsilon_decay_steps=10_000,
+                        buffer_size=50_000, gamma=0.9)       # the settings this check was written with
+    run = ltlaux.train(env(), TASK, config=DeepConfig(steps=6_000, eval_interval=2_000, horizon=50, **old_schedule),
+                       seed=0)
     check(run)

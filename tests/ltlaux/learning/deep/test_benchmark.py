@@ -19,3 +19,45 @@ def test_throughput_part_runs_and_writes_strict_json(capsys) -> None:
     t, c = out["throughput"], out["relabel_costs"]
     assert t["tasks"] == 21 and t["automaton_states"] == c["automaton_states"] == 116
     assert t["relabelled_per_s"] > t["env_steps_per_s"] > 0 and c["transitions"] == 200
+
+
+def _module():
+    spec = importlib.util.spec_from_file_location("deep_benchmark", ROOT / "benchmarks" / "deep.py")
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_correctness_part_runs_with_either_settings(capsys) -> None:
+    module = _module()
+    for extra in ([], ["--defaults"]):
+        assert module.main(["--parts", "correctness", "--json", "--seeds", "1", "--steps", "1000", "--eval-interval",
+                            "500", "--aux", "3", "--no-ablation", "--figure", "", *extra]) == 0
+        out = json.loads(capsys.readouterr().out)
+        deep = [r for r in out["runs"] if r["learner"] == "deep (all)"]
+        assert len(deep) == 1 and deep[0]["aux"] == 3
+        assert (out["part1_settings"] == "DeepConfig defaults") == bool(extra)
+
+
+def test_the_scale_parts_tables_print_from_saved_json(tmp_path, capsys) -> None:
+    """The tables of parts 4 to 7 from a result of their shape (the numbers are made up)."""
+    run = {"learner": "ltlaux", "seed": 0, "steps": 100, "seconds": 2.0, "steps_per_second": 50.0, "tasks": 3,
+           "automaton_states": 5, "curve": [[50, 0.0], [100, 0.95]], "learned_at_step": 100, "seconds_to_learned": 2.0}
+    saved = {"target": "F a", "behaviour": "random", "steps": 100, "gamma": 0.9, "horizon": 10, "device": "cpu",
+             "doorkey_tasks": ["F a", "F b", "F c"], "doorkey": [run],
+             "peers": [run, run | {"learner": "sb3-dqn", "steps_per_second": 40.0, "learned_at_step": None,
+                                   "seconds_to_learned": None}, {"learner": "pycrm", "error": "ImportError: x"}],
+             "speed": [{"learner": "ltlaux", "steps_per_second": 60.0}, {"learner": "sb3-dqn", "steps_per_second": 30.0}],
+             "objects_tasks": ["F a", "F b"], "objects": run | {"held_out_per_task": [0.95, 0.5]},
+             "vector": [{"num_envs": 1, "vector": "-", "learning": False, "steps_per_second": 10.0},
+                        {"num_envs": 2, "vector": "sync", "learning": True, "steps_per_second": 12.0}],
+             "paper": {"task": "F a", "steps": 100, "every": 50, "rows": [
+                 {"learner": "deep", "seed": 0, "seconds": 1.0, "steps": 100, "episodes": 8, "accepted_episodes": 2,
+                  "target_optimal": False, "aux_optimal": 0, "aux": 2, "steps_to_90": None,
+                  "target_first_optimal": None}]}}
+    path = tmp_path / "saved.json"
+    path.write_text(json.dumps(saved))
+    assert _module().main(["--from-json", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "ltlaux / SB3: 2.00x" in out and "pycrm      ImportError: x" in out
+    assert "learned at 100" in out and "2 of 8" in out and "ltlaux / SB3 steps/s: 1.25x" in out

@@ -49,7 +49,7 @@ def test_ctrl_c_saves_the_deep_run_and_resume_refuses_changed_flags(tmp_path, ca
     monkeypatch.setattr(StepSource, "run", real)
     for flag, want in ((["--alpha", "0.5"], "--alpha 0.5 (a tabular option; the saved run is deep)"),
                        (["--learner", "tabular"], "--learner tabular (saved deep)"),
-                       (["--gamma", "0.5"], "--gamma 0.5 (saved 0.9)")):
+                       (["--gamma", "0.5"], "--gamma 0.5 (saved 0.95)")):
         assert main(["train", "--resume", str(ckpt), *flag, "--no-progress"]) == 2
         assert want in capsys.readouterr().err
     assert main(["train", "--resume", str(ckpt), "--steps", "400", "--no-progress", "--json"]) == 0
@@ -63,3 +63,44 @@ def test_deep_on_any_env_through_env_and_labeller(capsys) -> None:
     report = json.loads(capsys.readouterr().out)
     assert code == 0 and report["learner"] == "deep" and report["steps"] == 300
     assert report["tasks"][0]["optimal_steps"] is None        # a labeller of the user's: optima unknown
+
+
+def test_the_deep_flags_reach_the_config_and_are_refused_with_the_tabular_learner(tmp_path, capsys) -> None:
+    ckpt = tmp_path / "deep.ckpt"
+    assert main(["train", "F fridge", "--steps", "200", "--checkpoint", str(ckpt), "--num-envs", "2", "--hidden", "32,16",
+                 "--batch-size", "8", "--train-every", "2", "--gradient-steps", "2", "--lr", "0.002",
+                 "--learning-starts", "50", "--device", "cpu", "--features", "flat", "--json", *ARGS]) == 0
+    config = json.loads(capsys.readouterr().out)["config"]
+    assert {k: config[k] for k in ("num_envs", "hidden", "batch_size", "train_every", "gradient_steps", "lr",
+                                   "learning_starts", "device", "features")} == \
+        {"num_envs": 2, "hidden": [32, 16], "batch_size": 8, "train_every": 2, "gradient_steps": 2, "lr": 0.002,
+         "learning_starts": 50, "device": "cpu", "features": "flat"}
+    assert main(["train", "F fridge", "--num-envs", "2", "--no-progress"]) == 2
+    assert capsys.readouterr().err.strip() == ("ltlaux train: error: expected --learner deep with --num-envs (a deep "
+                                               "learner option), got the tabular learner")
+    # a resumed run keeps its settings: the same value is accepted, another refused by name
+    assert main(["train", "--resume", str(ckpt), "--steps", "300", "--hidden", "32,16", "--json", "--no-progress"]) == 0
+    capsys.readouterr()
+    assert main(["train", "--resume", str(ckpt), "--steps", "400", "--num-envs", "4", "--no-progress"]) == 2
+    assert "--num-envs 4 (saved 2)" in capsys.readouterr().err
+    assert main(["train", "F fridge", "--learner", "deep", "--hidden", "32,x"]) == 2
+    assert "expected widths such as 128,128 (integers >= 1), got '32,x'" in capsys.readouterr().err
+
+
+def test_tensorboard_scalars(tmp_path, capsys) -> None:
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    logs = tmp_path / "tb"
+    assert main(["train", "F fridge", "--aux", "F stove", "--steps", "300", "--learning-starts", "50", "--tensorboard",
+                 str(logs), *ARGS]) == 0
+    acc = EventAccumulator(str(logs))
+    acc.Reload()
+    tags = set(acc.Tags()["scalars"])
+    assert {"eval/success/00", "eval/success/01", "eval/target_success", "eval/aux_success", "rollout/epsilon",
+            "time/steps_per_second", "train/loss", "train/updates", "rollout/episodes"} <= tags
+    assert [e.step for e in acc.Scalars("eval/target_success")] == [0, 100, 200, 300]
+    eps = [e.value for e in acc.Scalars("rollout/epsilon")]
+    assert eps[0] > eps[-1]                           # the schedule falls
+    assert main(["train", "F fridge", "--tensorboard", str(tmp_path / "tb" / next(iter(logs.iterdir())).name),
+                 "--steps", "10", "--no-progress"]) == 2
+    assert "expected --tensorboard a directory, got" in capsys.readouterr().err

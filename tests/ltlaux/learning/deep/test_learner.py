@@ -9,27 +9,18 @@ import pytest
 import torch
 
 import automata
-import homegrid
 from ltlaux.envs.examples import NoisyXY, Opaque, kitchen
 from ltlaux.errors import CheckpointError, ConfigError
 from ltlaux.learning import TrainConfig, Trainer, resume, train
 from ltlaux.learning.counters import S_UB
 from ltlaux.learning.deep.config import DeepConfig
 
+from tests.ltlaux.learning.deep.rooms import TASKS, room
+
 torch.set_num_threads(1)
 
-OBJECTS = "".join(
-    f'[[object]]\nname = "{n}"\nletter = "{c}"\nzone = "room"\ndescription = "A {n}."\n\n'
-    for n, c in (("cup", "A"), ("pot", "B"), ("pan", "C"))
-)
-ROOM = "#######\n#A...B#\n#..@..#\n#C....#\n#######\n"
 SMALL = DeepConfig(steps=600, eval_interval=300, learning_starts=50, hidden=(16,), batch_size=16, horizon=20,
                    epsilon_decay_steps=200, buffer_size=400, target_update=50, train_every=4, chunk_steps=100)
-TASKS = ("F(cup & F pot)", ["F pan", "F(pot & F cup)"])
-
-
-def room(**kwargs):
-    return homegrid.load_map(ROOM, OBJECTS, max_episode_steps=None, **kwargs)
 
 
 def deep(env=None, tasks=TASKS, config=SMALL, **kwargs) -> Trainer:
@@ -262,7 +253,7 @@ def test_episodes_end_when_the_behaviour_task_ends_or_at_the_horizon() -> None:
 
 def test_a_tiny_env_learns_every_task_at_the_optimum() -> None:
     cfg = DeepConfig(steps=3000, eval_interval=1500, learning_starts=200, hidden=(64,), batch_size=64, horizon=30,
-                     epsilon_decay_steps=1000, target_update=100, gamma=0.9)
+                     epsilon_decay_steps=1000, target_update=100, gamma=0.9, lr=1e-3, train_every=1)
     run = train(room(), *TASKS, behaviour="random", config=cfg)
     assert run.learner == "deep" and run.optimal_steps == (7, 3, 7)
     assert run.optimal_success == (True, True, True), (run.final_steps, run.optimal_steps)
