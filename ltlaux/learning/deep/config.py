@@ -57,6 +57,10 @@ class DeepConfig(RunConfig):
     - ``huber_delta``: the Huber loss's threshold; ``max_grad_norm``: gradient clipping.
     - ``relabel``: ``"all"`` (counterfactual) or ``"behaviour"`` (ablation), see
       :data:`RELABEL_MODES`.
+    - ``optimism``: OPIQ's scale ``C`` (0, the default: none): the behaviour's greedy choice
+      and the bootstrap of the behaviour task's states add ``C / (N(obs, u, a) + 1) **
+      optimism_power``, ``N`` the behaviour's visit count (the deep learner's counterpart of
+      the tabular ``q_init``, see :mod:`ltlaux.learning.deep.optimism`).
     - ``double``: Double DQN targets (the online network picks the action, the target
       network values it); ``False`` for the plain max.
     - ``device``: ``"auto"`` (CUDA where torch sees a GPU, else the CPU), ``"cpu"``,
@@ -100,6 +104,8 @@ class DeepConfig(RunConfig):
     max_grad_norm: float = 10.0
     relabel: str = "all"
     double: bool = True
+    optimism: float = 0.0
+    optimism_power: float = 2.0
     chunk_steps: int = 1_000
     eval_episodes: int | None = None
     device: str = "auto"
@@ -115,6 +121,8 @@ class DeepConfig(RunConfig):
         check_real("tau", self.tau, lambda v: 0.0 < v <= 1.0, "in (0, 1]")
         check_real("huber_delta", self.huber_delta, lambda v: v > 0 and math.isfinite(v), "a finite number > 0")
         check_real("max_grad_norm", self.max_grad_norm, lambda v: v > 0, "> 0")
+        check_real("optimism", self.optimism, lambda v: v >= 0 and math.isfinite(v), "a finite number >= 0")
+        check_real("optimism_power", self.optimism_power, lambda v: v > 0 and math.isfinite(v), "a finite number > 0")
         check_real("exploration_fraction", self.exploration_fraction, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
         if self.epsilon_decay_steps is not None:
             check_int("epsilon_decay_steps", self.epsilon_decay_steps, 0)

@@ -44,6 +44,7 @@ from ltlaux.learning.checkpoint import jsonable_rng_state, rng_from
 from ltlaux.learning.deep.config import DeepConfig
 from ltlaux.learning.deep.features import FEATURE_KINDS, CallableFeatures, Features, ModuleFeatures, features_for
 from ltlaux.learning.deep.network import Adam, QNetwork, resolve_device
+from ltlaux.learning.deep.optimism import VisitCounts
 from ltlaux.learning.deep.replay import ReplayBuffer
 from ltlaux.learning.learner import Learner, StepHooks
 from ltlaux.learning.counters import S_CELL, S_EP_STEP, S_STEPS, S_UB
@@ -109,6 +110,9 @@ class DeepLearner(Learner):
         sample = self.features.pack(observation_space.sample())
         self.pack = self.features.pack
         self.buffer = ReplayBuffer(config.buffer_size, sample.shape, sample.dtype)
+        self._obs_shape, self._obs_dtype = sample.shape, sample.dtype
+        self.counts = VisitCounts(self.num_actions, config.optimism, config.optimism_power) if config.optimism > 0 else None
+        self._mask: tuple[int, np.ndarray] | None = None
         self.updates = 0
         self.random_actions = False           # set from the trainer's behaviour (step_hooks, Trainer)
         self._loss_sum: Any = 0.0
@@ -159,12 +163,50 @@ class DeepLearner(Learner):
         r = torch.from_numpy(np.asarray(batch["reward"], dtype=np.float32)).to(dev)
         with torch.no_grad():
             q_next_target = self.target(x2, u2)
+            bonus = self._bootstrap_bonus(batch)
             if cfg.double:
-                best = self.online(x2, u2).argmax(dim=1, keepdim=True)
-                q_next = q_next_target.gather(1, best).squeeze(1)
+                q_online = self.online(x2, u2)
+                best = (q_online if bonus is None else q_online + bonus).argmax(dim=1, keepdim=True)
+                q_next = (q_next_target if bonus is None else q_next_target + bonus).gather(1, best).squeeze(1)
             else:
-                q_next = q_next_target.max(dim=1).values
+                q_next = (q_next_target if bonus is None else q_next_target + bonus).max(dim=1).values
             return r + cfg.gamma * (~done).float() * q_next
+
+    def behaviour_states(self) -> np.ndarray:
+        """``bool (U,)``: the automaton states the behaviour's task (the target) can reach.
+
+        >>> import gymnasium as gym
+        >>> from ltlaux.learning.states import TaskStates
+        >>> s = TaskStates.from_tasks(["F a", "F(b & F a)"])
+        >>> DeepLearner(s, DeepConfig(hidden=(4,)), gym.spaces.Discrete(3), 2).behaviour_states().tolist()
+        [True, False]
+        """
+        states = self.states
+        if self._mask is None or self._mask[0] != (states.version, states.num_states):
+            mask = np.zeros(states.num_states, dtype=bool)
+            mine = [u for u in states.task_states[0] if 0 <= u < states.num_states] if states.task_states else []
+            mask[mine] = True
+            self._mask = ((states.version, states.num_states), mask)
+        return self._mask[1]
+
+    def _bootstrap_bonus(self, batch: dict[str, np.ndarray]) -> torch.Tensor | None:
+        """OPIQ's optimistic term on the rows that bootstrap into a behaviour state (else ``None``)."""
+        if self.counts is None:
+            return None
+        u2 = np.asarray(batch["next_state"])
+        n = self.states.num_states
+        rows = (u2 < n) & ~np.asarray(batch["done"], dtype=bool)
+        rows[rows] = self.behaviour_states()[u2[rows]]
+        bonus = np.zeros((len(u2), self.num_actions), dtype=np.float32)
+        if rows.any():
+            bonus[rows] = self.counts.bonus(np.asarray(batch["next_obs"])[rows], u2[rows])
+        return torch.from_numpy(bonus).to(self.device)
+
+    def _optimistic(self, q: torch.Tensor, packed: np.ndarray, ub: np.ndarray) -> torch.Tensor:
+        """``q`` plus the behaviour's optimistic term (unchanged without optimism)."""
+        if self.counts is None:
+            return q
+        return q + torch.from_numpy(self.counts.bonus(packed, ub).astype(np.float32)).to(q.device)
 
     def _update(self) -> None:
         cfg = self.config
@@ -218,6 +260,7 @@ class DeepLearner(Learner):
         buffer = self.buffer
         pack = self.pack
         train_to = self.train_to
+        counts = self.counts
 
         def choose(obs: Any, s: int, ub: int, r1: float, r2: float) -> int:
             eps = cfg.epsilon_at(int(tr.state[S_STEPS]))
@@ -225,7 +268,8 @@ class DeepLearner(Learner):
                 a = min(int(r2 * num_actions), num_actions - 1)
             else:
                 t0 = time.perf_counter()
-                a = int(torch.argmax(self.q_values(self.pack(obs)[None], np.array([ub])), dim=1)[0])
+                packed, u = self.pack(obs)[None], np.array([ub])
+                a = int(torch.argmax(self._optimistic(self.q_values(packed, u), packed, u), dim=1)[0])
                 self.timing["act"] += time.perf_counter() - t0
             self._obs, self._action = obs, a
             return a
@@ -235,7 +279,10 @@ class DeepLearner(Learner):
             ub = int(state[S_UB])
             n = states.num_states
             if ub < n or cfg.relabel == "all":      # a step from a decided start has no behaviour state to store
-                buffer.add(pack(self._obs), self._action, pack(obs2), column=l, terminated=bool(flags & 1), state=ub)
+                packed = pack(self._obs)
+                buffer.add(packed, self._action, pack(obs2), column=l, terminated=bool(flags & 1), state=ub)
+                if counts is not None and ub < n:
+                    counts.add(packed, ub, self._action)
             steps = int(state[S_STEPS]) + 1
             state[S_STEPS] = steps
             train_to(steps - 1, steps)             # the schedule vectorised collection follows too
@@ -275,7 +322,9 @@ class DeepLearner(Learner):
         if greedy.any():
             t0 = time.perf_counter()
             idx = np.flatnonzero(greedy)
-            actions[idx] = torch.argmax(self.q_values(packed[idx], np.asarray(ub)[idx]), dim=1).cpu().numpy()
+            u = np.asarray(ub)[idx]
+            actions[idx] = torch.argmax(self._optimistic(self.q_values(packed[idx], u), packed[idx], u),
+                                        dim=1).cpu().numpy()
             self.timing["act"] += time.perf_counter() - t0
         return actions
 
@@ -288,6 +337,9 @@ class DeepLearner(Learner):
             keep = rows[-1] < self.states.num_states
             rows = tuple(np.asarray(x)[keep] for x in rows)
         self.buffer.add_batch(*rows)
+        if self.counts is not None:
+            mine = np.asarray(ub) < self.states.num_states
+            self.counts.add_batch(np.asarray(packed)[mine], np.asarray(ub)[mine], np.asarray(actions)[mine])
 
     def train_to(self, before: int, after: int) -> None:
         """The updates due as the step count goes from ``before`` to ``after``: ``gradient_steps``
@@ -323,6 +375,8 @@ class DeepLearner(Learner):
             out[f"deep.adam.m.{i}"] = m.cpu().numpy()
             out[f"deep.adam.v.{i}"] = v.cpu().numpy()
         out.update({f"deep.buffer.{k}": v for k, v in self.buffer.arrays().items()})
+        if self.counts is not None:
+            out.update({f"deep.counts.{k}": v for k, v in self.counts.arrays(self._obs_shape, self._obs_dtype).items()})
         return out
 
     def meta(self) -> dict[str, Any]:
@@ -346,6 +400,12 @@ class DeepLearner(Learner):
                                   f"{exc} in {where}") from None
         prefix = "deep.buffer."
         self.buffer.load({k[len(prefix):]: v for k, v in arrays.items() if k.startswith(prefix)}, meta["buffer"], where)
+        if self.counts is not None:
+            try:
+                self.counts.load({k: arrays[f"deep.counts.{k}"] for k in ("obs", "state", "count")},
+                                 self._obs_shape, self._obs_dtype, where)
+            except KeyError:
+                raise CheckpointError(f"expected the deep learner's visit counts (optimism > 0), got none in {where}") from None
         self.rng = rng_from(meta["rng"], where)
         self.updates = int(meta["updates"])
         self.timing = {k: float(v) for k, v in meta["timing"].items()}
