@@ -53,7 +53,8 @@ DoorKey setting: collecting only (no update) and learning (the default schedule)
 
 Part 7 (``paper``) -- the paper's food task and its 20 TaskExplore tasks on the built-in
 house (cell-index observations, one-hot features), epsilon-greedy on the target, for the
-deep learner (defaults) and the tabular learner (``experiment paper``'s defaults): the
+deep learner (defaults; and with OPIQ's optimism, ``--paper-optimism``) and the tabular
+learner (``experiment paper``'s defaults): the
 first evaluation with the target and >= 90% of the auxiliary tasks at the BFS optimum,
 and the wall time, ``--paper-seeds`` seeds of ``--paper-steps`` steps.
 
@@ -336,6 +337,10 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--paper-seeds", type=int, default=3)
     parser.add_argument("--paper-steps", type=int, default=400_000)
     parser.add_argument("--paper-every", type=int, default=20_000)
+    parser.add_argument("--paper-optimism", default="1.0",
+                        help="comma-separated optimism scales C for extra deep rows of part 7 (OPIQ, power "
+                             "--paper-optimism-power); empty: none")
+    parser.add_argument("--paper-optimism-power", type=float, default=2.0)
     args = parser.parse_args(argv)
     if args.from_json:
         with open(args.from_json, encoding="utf-8") as fh:
@@ -512,12 +517,15 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
     env = homegrid.make()
     aux = _aux(PAPER_TASK, env, 20)
     rows = []
-    for learner in ("deep", "tabular"):
+    scales = [float(c) for c in args.paper_optimism.split(",") if c.strip()]
+    learners = ["deep"] + [f"deep C={c:g}" for c in scales] + ["tabular"]
+    for learner, optimism in zip(learners, [0.0] + scales + [0.0]):
         for seed in range(args.paper_seeds):
             _progress(f"paper: {learner} seed {seed}")
-            if learner == "deep":       # the defaults, with the paper's gamma and horizon
+            if learner != "tabular":    # the defaults, with the paper's gamma and horizon (and OPIQ's term)
                 cfg: Any = DeepConfig(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed,
-                                      gamma=PAPER_TRAIN.gamma, horizon=PAPER_TRAIN.horizon)
+                                      gamma=PAPER_TRAIN.gamma, horizon=PAPER_TRAIN.horizon, optimism=optimism,
+                                      optimism_power=args.paper_optimism_power)
             else:
                 cfg = PAPER_TRAIN.replace(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed)
             began = time.perf_counter()
@@ -536,7 +544,8 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
                          "target_optimal": bool(optimal[-1, 0]), "aux_optimal": int(optimal[-1, 1:].sum()),
                          "aux": len(opt) - 1, "steps_to_90": _first(run.curves.steps.tolist(), ok),
                          "target_first_optimal": _first(run.curves.steps.tolist(), optimal[:, 0].tolist())})
-    return {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every}
+    return {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every,
+            "optimism_power": args.paper_optimism_power}
 
 
 def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
@@ -613,11 +622,11 @@ def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
     if "paper" in result:
         p = result["paper"]
         print(f"\nThe paper's task on the built-in house, {p['steps']:,} steps, evaluations every {p['every']:,}:")
-        print(f"{'learner':<8} {'seed':>4} {'target':>6} {'aux optimal':>11} {'target optimal at':>17} "
+        print(f"{'learner':<12} {'seed':>4} {'target':>6} {'aux optimal':>11} {'target optimal at':>17} "
               f"{'90% at':>8} {'seconds':>8} {'episodes satisfying the target':>30}")
         for r in p["rows"]:
             sat = f"{r['accepted_episodes']:,} of {r['episodes']:,}" if "episodes" in r else "-"
-            print(f"{r['learner']:<8} {r['seed']:>4} {str(r['target_optimal']):>6} {r['aux_optimal']:>5} / {r['aux']:<3} "
+            print(f"{r['learner']:<12} {r['seed']:>4} {str(r['target_optimal']):>6} {r['aux_optimal']:>5} / {r['aux']:<3} "
                   f"{_fmt(r['target_first_optimal']):>17} {_fmt(r['steps_to_90']):>8} {r['seconds']:>8.1f} {sat:>30}")
     if "relabel_costs" in result:
         c = result["relabel_costs"]

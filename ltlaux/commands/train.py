@@ -136,11 +136,14 @@ def add_deep_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--learning-starts", type=int_at_least(0), default=None, metavar="N", help="steps before the first update")
     g.add_argument("--epsilon-decay-steps", type=int_at_least(0), default=None, metavar="N",
                    help="steps over which epsilon falls from 1 to --epsilon")
+    g.add_argument("--optimism", type=float, default=None, metavar="C",
+                   help="OPIQ's optimistic term C / (N + 1) ** M on the behaviour's visit counts (default 0: none)")
+    g.add_argument("--optimism-power", type=float, default=None, metavar="M", help="the optimistic term's power (default 2)")
 
 
 #: The deep learner's flags, as DeepConfig fields.
 DEEP_ONLY = ("features", "num_envs", "vector", "device", "batch_size", "train_every", "gradient_steps", "hidden", "lr",
-             "buffer_size", "learning_starts", "epsilon_decay_steps")
+             "buffer_size", "learning_starts", "epsilon_decay_steps", "optimism", "optimism_power")
 
 
 def _widths(text: str) -> tuple[int, ...]:
@@ -179,6 +182,11 @@ def deep_options(args: argparse.Namespace) -> dict[str, Any]:
     if given and getattr(args, "learner", None) != "deep":
         first = next(iter(given)).replace("_", "-")
         raise ConfigError(f"expected --learner deep with --{first} (a deep learner option), got the tabular learner")
+    if "device" in given:                     # before any exploration or generation: a missing GPU fails now
+        from ltlaux.learning.deep.config import DeepConfig
+        from ltlaux.learning.deep.network import resolve_device
+
+        resolve_device(DeepConfig(device=given["device"]).device)
     return given
 
 

@@ -69,12 +69,13 @@ def test_the_deep_flags_reach_the_config_and_are_refused_with_the_tabular_learne
     ckpt = tmp_path / "deep.ckpt"
     assert main(["train", "F fridge", "--steps", "200", "--checkpoint", str(ckpt), "--num-envs", "2", "--hidden", "32,16",
                  "--batch-size", "8", "--train-every", "2", "--gradient-steps", "2", "--lr", "0.002",
-                 "--learning-starts", "50", "--device", "cpu", "--features", "flat", "--json", *ARGS]) == 0
+                 "--learning-starts", "50", "--device", "cpu", "--features", "flat", "--optimism", "0.5",
+                 "--optimism-power", "1", "--json", *ARGS]) == 0
     config = json.loads(capsys.readouterr().out)["config"]
     assert {k: config[k] for k in ("num_envs", "hidden", "batch_size", "train_every", "gradient_steps", "lr",
-                                   "learning_starts", "device", "features")} == \
+                                   "learning_starts", "device", "features", "optimism", "optimism_power")} == \
         {"num_envs": 2, "hidden": [32, 16], "batch_size": 8, "train_every": 2, "gradient_steps": 2, "lr": 0.002,
-         "learning_starts": 50, "device": "cpu", "features": "flat"}
+         "learning_starts": 50, "device": "cpu", "features": "flat", "optimism": 0.5, "optimism_power": 1.0}
     assert main(["train", "F fridge", "--num-envs", "2", "--no-progress"]) == 2
     assert capsys.readouterr().err.strip() == ("ltlaux train: error: expected --learner deep with --num-envs (a deep "
                                                "learner option), got the tabular learner")
@@ -104,3 +105,22 @@ def test_tensorboard_scalars(tmp_path, capsys) -> None:
     assert main(["train", "F fridge", "--tensorboard", str(tmp_path / "tb" / next(iter(logs.iterdir())).name),
                  "--steps", "10", "--no-progress"]) == 2
     assert "expected --tensorboard a directory, got" in capsys.readouterr().err
+
+
+def test_a_missing_gpu_is_refused_before_any_work(tmp_path, capsys, monkeypatch) -> None:
+    import torch
+
+    monkeypatch.setattr(torch.cuda, "is_available", lambda: False)      # as on this machine, GPU or not
+    want = "expected a CUDA device torch can use for device='cuda', got none"
+    assert main(["train", "F fridge", "--device", "cuda", *ARGS]) == 2
+    assert want in capsys.readouterr().err
+    import ltlaux.experiments.paper
+
+    def no_run(*args, **kwargs):
+        raise AssertionError("the experiment started before its settings were checked")
+
+    monkeypatch.setattr(ltlaux.experiments.paper, "run_paper", no_run)
+    out = tmp_path / "exp"
+    assert main(["experiment", "paper", "--learner", "deep", "--device", "cuda", "--seeds", "1", "--out", str(out),
+                 "--no-progress"]) == 2
+    assert want in capsys.readouterr().err and not any(out.iterdir())      # checked and made, nothing written
