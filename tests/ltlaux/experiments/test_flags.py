@@ -192,3 +192,24 @@ def test_the_budget_of_a_scaled_house_is_counted_without_building_it():
         world = PaperConfig(scale=k).make_env().unwrapped.world
         assert PaperConfig(scale=k).reachable_cells() == int((world.distances(world.start) >= 0).sum())
     assert PaperConfig(scale=10_000).reachable_cells() == 458 * 10_000 ** 2     # no 290,000 x 220,000 grid
+
+
+def test_every_flag_of_experiment_paper_is_a_setting_resume_refuses_or_says_where_and_how_it_runs():
+    """``--resume`` refuses a flag that changes the experiment by comparing it with its default in
+    ``_CONFIG_FLAGS``: a new flag missing there, or a default changed in one place only, would pass unseen."""
+    import argparse
+
+    from ltlaux.commands import experiment
+
+    parser = argparse.ArgumentParser()
+    experiment.register(parser.add_subparsers(dest="command"))
+
+    def sub(p: argparse.ArgumentParser, name: str) -> argparse.ArgumentParser:
+        return next(a for a in p._actions if isinstance(a, argparse._SubParsersAction)).choices[name]
+
+    paper = sub(sub(parser, "experiment"), "paper")
+    defaults = {a.dest: a.default for a in paper._actions if a.dest != "help"}
+    how = {"out", "resume", "jobs", "dask", "serial", "no_progress", "json", "tune_seeds", "tune_base_seed",
+           "tune_metric"}
+    assert set(defaults) - how == set(experiment._CONFIG_FLAGS)
+    assert {k: defaults[k] for k in experiment._CONFIG_FLAGS} == experiment._CONFIG_FLAGS
