@@ -157,7 +157,7 @@ def _resumed(args: argparse.Namespace) -> tuple[Any, Any, Any]:
     return read_partial(args.resume)
 
 
-def _run_saving(args: argparse.Namespace, cfg: Any, backend: str) -> Any:
+def _run_saving(args: argparse.Namespace, cfg: Any, backend: str, resumed: tuple[Any, Any, Any] | None = None) -> Any:
     """``run_paper`` writing every finished run to ``OUT/partial.json``; on Ctrl-C or SIGTERM
     say how many runs are saved and how to continue, and return ``None``."""
     import signal
@@ -169,7 +169,7 @@ def _run_saving(args: argparse.Namespace, cfg: Any, backend: str) -> Any:
     out = Path(args.out)
     aux_sets, done = None, ()
     if getattr(args, "resume", None) is not None:
-        _, aux_sets, done = _resumed(args)
+        _, aux_sets, done = resumed if resumed is not None else _resumed(args)
     out.mkdir(parents=True, exist_ok=True)
     partial = out / PARTIAL_NAME
     total = cfg.seeds * len(cfg.conditions)
@@ -220,10 +220,12 @@ def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
     from ltlaux.experiments.report import finite_json, format_summary, write_outputs
 
     check_arguments(args)
+    resumed = None
     if getattr(args, "resume", None) is not None:
         args.out = args.resume              # the outputs go beside the saved runs
+        resumed = _resumed(args)            # read once: the settings, the auxiliary tasks, the finished runs
         if cfg is None:
-            cfg = _resumed(args)[0]
+            cfg = resumed[0]
     if cfg is None:
         cfg = config_from_args(args)
     if args.no_progress or args.json:
@@ -239,7 +241,7 @@ def run_and_report(args: argparse.Namespace, cfg: Any = None) -> int:
                               progress=not args.no_progress)
         results = tuning.results
     else:
-        results = _run_saving(args, cfg, backend)
+        results = _run_saving(args, cfg, backend, resumed)
         if results is None:
             return 130
     files = write_outputs(results, args.out)

@@ -78,7 +78,12 @@ def test_ctrl_c_saves_the_finished_runs_and_resume_completes_them(tmp_path, monk
             f"ltlaux experiment paper --resume {out}") in err
     assert len(read_partial(out)[2]) == 3
     monkeypatch.undo()
+    import ltlaux.experiments.partial as partial_module
+
+    reads, real = [], partial_module.read_partial
+    monkeypatch.setattr(partial_module, "read_partial", lambda d: reads.append(d) or real(d))
     assert main(["experiment", "paper", "--resume", str(out), "--serial", "--no-progress"]) == 0
+    assert reads == [str(out)]                        # the saved file is read once
     assert not (out / PARTIAL_NAME).exists()          # every run is in runs.json now
     assert main([*ARGS, "--out", str(tmp_path / "whole")]) == 0
     capsys.readouterr()
