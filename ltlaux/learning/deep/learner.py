@@ -9,7 +9,9 @@ automaton state ``u`` of any task (counterfactual, as CRM) and reads ``u' = delt
 ``r = reward[u, l']`` and ``done`` (``u'`` terminal or the env terminated) from the tables.
 One network ``Q(features(s), u)`` (:class:`~ltlaux.learning.deep.network.QNetwork`) learns
 them all: Double DQN targets from a target network, the Huber loss, Adam, gradient
-clipping. Truncation (the horizon, the env's ``TimeLimit``) bootstraps.
+clipping. Truncation (the horizon, the env's ``TimeLimit``) bootstraps. With ``optimism > 0``
+the behaviour's choices and the bootstraps into the target's states add OPIQ's
+count-based term (:mod:`ltlaux.learning.deep.optimism`).
 
 The behaviour draws its uniforms from the run's Generator, as the tabular learner's does;
 the network's initialisation and the minibatches come from a second Generator seeded from
@@ -112,7 +114,7 @@ class DeepLearner(Learner):
         self.buffer = ReplayBuffer(config.buffer_size, sample.shape, sample.dtype)
         self._obs_shape, self._obs_dtype = sample.shape, sample.dtype
         self.counts = VisitCounts(self.num_actions, config.optimism, config.optimism_power) if config.optimism > 0 else None
-        self._mask: tuple[int, np.ndarray] | None = None
+        self._mask: tuple[tuple[int, int], np.ndarray] | None = None
         self.updates = 0
         self.random_actions = False           # set from the trainer's behaviour (step_hooks, Trainer)
         self._loss_sum: Any = 0.0
