@@ -53,7 +53,8 @@ DoorKey setting: collecting only (no update) and learning (the default schedule)
 
 Part 7 (``paper``) -- the paper's food task and its 20 TaskExplore tasks on the built-in
 house (cell-index observations, one-hot features), epsilon-greedy on the target, for the
-deep learner (defaults; and with OPIQ's optimism, ``--paper-optimism``) and the tabular
+deep learner (defaults; each ``--paper-variant KEY=VALUE[,KEY=VALUE]`` adds rows of the
+defaults with those DeepConfig fields, e.g. ``optimism=1`` or ``gamma=0.99,target_update=100``) and the tabular
 learner (``experiment paper``'s defaults): the
 first evaluation with the target and >= 90% of the auxiliary tasks at the BFS optimum,
 and the wall time, ``--paper-seeds`` seeds of ``--paper-steps`` steps.
@@ -337,10 +338,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--paper-seeds", type=int, default=3)
     parser.add_argument("--paper-steps", type=int, default=400_000)
     parser.add_argument("--paper-every", type=int, default=20_000)
-    parser.add_argument("--paper-optimism", default="1.0",
-                        help="comma-separated optimism scales C for extra deep rows of part 7 (OPIQ, power "
-                             "--paper-optimism-power); empty: none")
-    parser.add_argument("--paper-optimism-power", type=float, default=2.0)
+    parser.add_argument("--paper-variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]",
+                        help="extra deep rows of part 7: the defaults with these DeepConfig fields (repeatable)")
     args = parser.parse_args(argv)
     if args.from_json:
         with open(args.from_json, encoding="utf-8") as fh:
@@ -517,15 +516,14 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
     env = homegrid.make()
     aux = _aux(PAPER_TASK, env, 20)
     rows = []
-    scales = [float(c) for c in args.paper_optimism.split(",") if c.strip()]
-    learners = ["deep"] + [f"deep C={c:g}" for c in scales] + ["tabular"]
-    for learner, optimism in zip(learners, [0.0] + scales + [0.0]):
+    variants = [("deep", {})] + [(f"deep {v}", _fields(v)) for v in args.paper_variant] + [("tabular", {})]
+    for learner, fields in variants:
         for seed in range(args.paper_seeds):
             _progress(f"paper: {learner} seed {seed}")
-            if learner != "tabular":    # the defaults, with the paper's gamma and horizon (and OPIQ's term)
+            if learner != "tabular":    # the defaults, with the paper's gamma and horizon (and a variant's fields)
                 cfg: Any = DeepConfig(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed,
-                                      gamma=PAPER_TRAIN.gamma, horizon=PAPER_TRAIN.horizon, optimism=optimism,
-                                      optimism_power=args.paper_optimism_power)
+                                      **{"gamma": PAPER_TRAIN.gamma, "horizon": PAPER_TRAIN.horizon, **fields})
+                fields = {k: getattr(cfg, k) for k in fields}        # as the learner reads them
             else:
                 cfg = PAPER_TRAIN.replace(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed)
             began = time.perf_counter()
@@ -537,15 +535,35 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
             optimal = success & (lengths == opt[None, :])
             need = math.ceil(0.9 * (len(opt) - 1))
             ok = [bool(o[0]) and int(o[1:].sum()) >= need for o in optimal]
-            rows.append({"learner": learner, "seed": seed, "seconds": seconds, "steps": run.steps,
+            rows.append({"learner": learner, "fields": fields, "seed": seed, "seconds": seconds, "steps": run.steps,
                          "episodes": run.episodes, "accepted_episodes": run.accepted_episodes,
                          "target_success": float(run.final_success_rate[0]),
                          "aux_success": int(sum(x >= 0.5 for x in run.final_success_rate[1:])),
                          "target_optimal": bool(optimal[-1, 0]), "aux_optimal": int(optimal[-1, 1:].sum()),
                          "aux": len(opt) - 1, "steps_to_90": _first(run.curves.steps.tolist(), ok),
                          "target_first_optimal": _first(run.curves.steps.tolist(), optimal[:, 0].tolist())})
-    return {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every,
-            "optimism_power": args.paper_optimism_power}
+    return {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every}
+
+
+def _fields(text: str) -> dict[str, Any]:
+    """``"gamma=0.99,target_update=100"`` -> ``{"gamma": 0.99, "target_update": 100}`` (numbers as numbers).
+
+    >>> _fields("gamma=0.99,target_update=100,relabel=all")
+    {'gamma': 0.99, 'target_update': 100, 'relabel': 'all'}
+    """
+    out: dict[str, Any] = {}
+    for part in text.split(","):
+        key, sep, value = part.partition("=")
+        if not sep or not key.strip():
+            raise SystemExit(f"expected --paper-variant KEY=VALUE[,KEY=VALUE], got {text!r}")
+        try:
+            out[key.strip()] = int(value)
+        except ValueError:
+            try:
+                out[key.strip()] = float(value)
+            except ValueError:
+                out[key.strip()] = value.strip()
+    return out
 
 
 def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
@@ -622,11 +640,12 @@ def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
     if "paper" in result:
         p = result["paper"]
         print(f"\nThe paper's task on the built-in house, {p['steps']:,} steps, evaluations every {p['every']:,}:")
-        print(f"{'learner':<12} {'seed':>4} {'target':>6} {'aux optimal':>11} {'target optimal at':>17} "
+        width = max([8] + [len(r["learner"]) for r in p["rows"]])
+        print(f"{'learner':<{width}} {'seed':>4} {'target':>6} {'aux optimal':>11} {'target optimal at':>17} "
               f"{'90% at':>8} {'seconds':>8} {'episodes satisfying the target':>30}")
         for r in p["rows"]:
             sat = f"{r['accepted_episodes']:,} of {r['episodes']:,}" if "episodes" in r else "-"
-            print(f"{r['learner']:<12} {r['seed']:>4} {str(r['target_optimal']):>6} {r['aux_optimal']:>5} / {r['aux']:<3} "
+            print(f"{r['learner']:<{width}} {r['seed']:>4} {str(r['target_optimal']):>6} {r['aux_optimal']:>5} / {r['aux']:<3} "
                   f"{_fmt(r['target_first_optimal']):>17} {_fmt(r['steps_to_90']):>8} {r['seconds']:>8.1f} {sat:>30}")
     if "relabel_costs" in result:
         c = result["relabel_costs"]

@@ -61,3 +61,13 @@ def test_the_scale_parts_tables_print_from_saved_json(tmp_path, capsys) -> None:
     out = capsys.readouterr().out
     assert "ltlaux / SB3: 2.00x" in out and "pycrm      ImportError: x" in out
     assert "learned at 100" in out and "2 of 8" in out and "ltlaux / SB3 steps/s: 1.25x" in out
+
+
+def test_the_paper_part_adds_a_row_per_variant_with_its_fields(capsys) -> None:
+    module = _module()
+    assert module.main(["--parts", "paper", "--json", "--paper-seeds", "1", "--paper-steps", "400", "--paper-every",
+                        "200", "--paper-variant", "optimism=1", "--paper-variant", "gamma=0.99,target_update=7"]) == 0
+    rows = json.loads(capsys.readouterr().out)["paper"]["rows"]
+    assert [(r["learner"], r["fields"], r["steps"]) for r in rows] == [
+        ("deep", {}, 400), ("deep optimism=1", {"optimism": 1.0}, 400),
+        ("deep gamma=0.99,target_update=7", {"gamma": 0.99, "target_update": 7}, 400), ("tabular", {}, 400)]
