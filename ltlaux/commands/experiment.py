@@ -138,7 +138,7 @@ _CONFIG_FLAGS: dict[str, Any] = {
     "labeller": None, "wrappers": [], "check_tasks": True, "best_vs_best": None,
     "features": None, "num_envs": None, "vector": None, "device": None, "batch_size": None, "train_every": None,
     "gradient_steps": None, "hidden": None, "lr": None, "buffer_size": None, "learning_starts": None,
-    "epsilon_decay_steps": None, "optimism": None, "optimism_power": None,
+    "epsilon_decay_steps": None, "optimism": None, "optimism_power": None, "shaping": None,
 }
 
 

@@ -139,11 +139,14 @@ def add_deep_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--optimism", type=float, default=None, metavar="C",
                    help="OPIQ's optimistic term C / (N + 1) ** M on the behaviour's visit counts (default 0: none)")
     g.add_argument("--optimism-power", type=float, default=None, metavar="M", help="the optimistic term's power (default 2)")
+    g.add_argument("--shaping", type=float, default=None, metavar="S",
+                   help="potential-based shaping on the automaton, -S per transition left to acceptance (default 0)")
 
 
 #: The deep learner's flags, as DeepConfig fields.
 DEEP_ONLY = ("features", "num_envs", "vector", "device", "batch_size", "train_every", "gradient_steps", "hidden", "lr",
-             "buffer_size", "learning_starts", "epsilon_decay_steps", "optimism", "optimism_power")
+             "buffer_size", "learning_starts", "epsilon_decay_steps", "optimism", "optimism_power",
+             "shaping")
 
 
 def _widths(text: str) -> tuple[int, ...]:

@@ -61,6 +61,10 @@ class DeepConfig(RunConfig):
       and the bootstrap of the behaviour task's states add ``C / (N(obs, u, a) + 1) **
       optimism_power``, ``N`` the behaviour's visit count (the deep learner's counterpart of
       the tabular ``q_init``, see :mod:`ltlaux.learning.deep.optimism`).
+    - ``shaping``: the scale of potential-based shaping on the automaton (0, the default:
+      none): every row's reward adds ``gamma * phi(u') - phi(u)`` with ``phi(u) = -shaping *
+      (transitions from u to acceptance)``, which changes no optimal policy
+      (:mod:`ltlaux.learning.deep.shaping`).
     - ``double``: Double DQN targets (the online network picks the action, the target
       network values it); ``False`` for the plain max.
     - ``device``: ``"auto"`` (CUDA where torch sees a GPU, else the CPU), ``"cpu"``,
@@ -106,6 +110,7 @@ class DeepConfig(RunConfig):
     double: bool = True
     optimism: float = 0.0
     optimism_power: float = 2.0
+    shaping: float = 0.0
     chunk_steps: int = 1_000
     eval_episodes: int | None = None
     device: str = "auto"
@@ -123,6 +128,7 @@ class DeepConfig(RunConfig):
         check_real("max_grad_norm", self.max_grad_norm, lambda v: v > 0, "> 0")
         check_real("optimism", self.optimism, lambda v: v >= 0 and math.isfinite(v), "a finite number >= 0")
         check_real("optimism_power", self.optimism_power, lambda v: v > 0 and math.isfinite(v), "a finite number > 0")
+        check_real("shaping", self.shaping, lambda v: v >= 0 and math.isfinite(v), "a finite number >= 0")
         check_real("exploration_fraction", self.exploration_fraction, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
         if self.epsilon_decay_steps is not None:
             check_int("epsilon_decay_steps", self.epsilon_decay_steps, 0)

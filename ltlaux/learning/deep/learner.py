@@ -48,6 +48,7 @@ from ltlaux.learning.deep.features import FEATURE_KINDS, CallableFeatures, Featu
 from ltlaux.learning.deep.network import Adam, QNetwork, resolve_device
 from ltlaux.learning.deep.optimism import VisitCounts
 from ltlaux.learning.deep.replay import ReplayBuffer
+from ltlaux.learning.deep.shaping import potentials
 from ltlaux.learning.learner import Learner, StepHooks
 from ltlaux.learning.counters import S_CELL, S_EP_STEP, S_STEPS, S_UB
 
@@ -115,6 +116,7 @@ class DeepLearner(Learner):
         self._obs_shape, self._obs_dtype = sample.shape, sample.dtype
         self.counts = VisitCounts(self.num_actions, config.optimism, config.optimism_power) if config.optimism > 0 else None
         self._mask: tuple[tuple[int, int], np.ndarray] | None = None
+        self._phi: tuple[tuple[int, ...], np.ndarray] | None = None
         self.updates = 0
         self.random_actions = False           # set from the trainer's behaviour (step_hooks, Trainer)
         self._loss_sum: Any = 0.0
@@ -162,7 +164,12 @@ class DeepLearner(Learner):
         x2 = self._x(batch["next_obs"])
         u2 = torch.from_numpy(np.where(batch["next_state"] >= n, 0, batch["next_state"]).astype(np.int64)).to(dev)
         done = torch.from_numpy(np.asarray(batch["done"], dtype=bool)).to(dev)
-        r = torch.from_numpy(np.asarray(batch["reward"], dtype=np.float32)).to(dev)
+        reward = np.asarray(batch["reward"], dtype=np.float64)
+        if cfg.shaping > 0:                   # gamma * phi(u') - phi(u); phi = 0 where the episode ends
+            phi = self.potentials()
+            ended = np.asarray(batch["done"], dtype=bool)
+            reward = reward + cfg.gamma * np.where(ended, 0.0, phi[batch["next_state"]]) - phi[batch["state"]]
+        r = torch.from_numpy(reward.astype(np.float32)).to(dev)
         with torch.no_grad():
             q_next_target = self.target(x2, u2)
             bonus = self._bootstrap_bonus(batch)
@@ -173,6 +180,22 @@ class DeepLearner(Learner):
             else:
                 q_next = (q_next_target if bonus is None else q_next_target + bonus).max(dim=1).values
             return r + cfg.gamma * (~done).float() * q_next
+
+    def potentials(self) -> np.ndarray:
+        """``phi`` of every state id (``U + 2``: accept and dead last, 0), for ``shaping`` > 0,
+        from the automaton tables as they stand (re-read when a letter or a state is added).
+
+        >>> import gymnasium as gym
+        >>> from ltlaux.learning.states import TaskStates
+        >>> s = TaskStates.from_tasks(["F(a & F b)"], letters=[(), ("a",), ("b",)])
+        >>> DeepLearner(s, DeepConfig(hidden=(4,), shaping=0.1), gym.spaces.Discrete(3), 2).potentials().round(2).tolist()
+        [-0.2, -0.1, 0.0, 0.0]
+        """
+        states = self.states
+        key = (states.version, states.num_states, len(states.letters))
+        if self._phi is None or self._phi[0] != key:
+            self._phi = (key, potentials(states.delta, self.config.shaping))
+        return self._phi[1]
 
     def behaviour_states(self) -> np.ndarray:
         """``bool (U,)``: the automaton states the behaviour's task (the target) can reach.
