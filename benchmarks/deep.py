@@ -546,24 +546,19 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def _fields(text: str) -> dict[str, Any]:
-    """``"gamma=0.99,target_update=100"`` -> ``{"gamma": 0.99, "target_update": 100}`` (numbers as numbers).
+    """``"gamma=0.99,target_update=100"`` -> ``{"gamma": 0.99, "target_update": 100}``: each part
+    parsed as ``--env-arg`` is (:func:`ltlaux.envs.loading.parse_env_arg`: numbers, booleans, strings).
 
     >>> _fields("gamma=0.99,target_update=100,relabel=all")
     {'gamma': 0.99, 'target_update': 100, 'relabel': 'all'}
     """
-    out: dict[str, Any] = {}
-    for part in text.split(","):
-        key, sep, value = part.partition("=")
-        if not sep or not key.strip():
-            raise SystemExit(f"expected --paper-variant KEY=VALUE[,KEY=VALUE], got {text!r}")
-        try:
-            out[key.strip()] = int(value)
-        except ValueError:
-            try:
-                out[key.strip()] = float(value)
-            except ValueError:
-                out[key.strip()] = value.strip()
-    return out
+    from ltlaux.envs.loading import parse_env_arg
+    from ltlaux.errors import ConfigError
+
+    try:
+        return dict(parse_env_arg(part) for part in text.split(","))
+    except ConfigError:
+        raise SystemExit(f"expected --paper-variant KEY=VALUE[,KEY=VALUE], got {text!r}") from None
 
 
 def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
