@@ -116,7 +116,7 @@ def register(subparsers: Any) -> None:
 def add_deep_arguments(p: argparse.ArgumentParser) -> None:
     """The deep learner's own flags (``train`` and ``experiment paper``); each is refused
     with the tabular learner (:func:`deep_options`)."""
-    from ltlaux.learning.deep.config import VECTOR_MODES
+    from ltlaux.learning.deep.config import HEAD_MODES, VECTOR_MODES
     from ltlaux.learning.deep.features import FEATURE_KINDS
 
     g = p.add_argument_group("deep learner (--learner deep; docs/deep.md)")
@@ -141,12 +141,15 @@ def add_deep_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--optimism-power", type=float, default=None, metavar="M", help="the optimistic term's power (default 2)")
     g.add_argument("--shaping", type=float, default=None, metavar="S",
                    help="potential-based shaping on the automaton, -S per transition left to acceptance (default 0)")
+    g.add_argument("--head", choices=HEAD_MODES, default=None,
+                   help="how the automaton state enters the network: embedding (default) or state (one output head "
+                        "per automaton state; every sampled transition trains every state)")
 
 
 #: The deep learner's flags, as DeepConfig fields.
 DEEP_ONLY = ("features", "num_envs", "vector", "device", "batch_size", "train_every", "gradient_steps", "hidden", "lr",
              "buffer_size", "learning_starts", "epsilon_decay_steps", "optimism", "optimism_power",
-             "shaping")
+             "shaping", "head")
 
 
 def _widths(text: str) -> tuple[int, ...]:

@@ -19,7 +19,7 @@ from ltlaux._check import check_int
 from ltlaux.errors import ConfigError
 from ltlaux.learning.config import RunConfig, check_real
 
-__all__ = ["DeepConfig", "RELABEL_MODES", "VECTOR_MODES"]
+__all__ = ["DeepConfig", "HEAD_MODES", "RELABEL_MODES", "VECTOR_MODES"]
 
 #: ``num_envs > 1`` collects through ``gymnasium.vector.SyncVectorEnv`` (``"sync"``: the
 #: sub-envs step one after the other in this process) or ``AsyncVectorEnv`` (``"async"``:
@@ -30,6 +30,13 @@ VECTOR_MODES: tuple[str, ...] = ("sync", "async")
 #: (the counterfactual learner); ``"behaviour"``: only for the behaviour task's current
 #: state (the ablation: what a plain task-conditioned DQN would store).
 RELABEL_MODES: tuple[str, ...] = ("all", "behaviour")
+
+#: How the automaton state enters the network: ``"embedding"`` (a learned embedding added
+#: to the first layer; one row of a minibatch is one (transition, state) pair) or
+#: ``"state"`` (one output head of ``|A|`` values per automaton state over a torso that
+#: reads the observation alone; with ``relabel="all"`` every sampled transition trains
+#: every state's head at once, the CRM update of all states in one forward pass).
+HEAD_MODES: tuple[str, ...] = ("embedding", "state")
 
 
 @dataclass(frozen=True)
@@ -65,6 +72,9 @@ class DeepConfig(RunConfig):
       none): every row's reward adds ``gamma * phi(u') - phi(u)`` with ``phi(u) = -shaping *
       (transitions from u to acceptance)``, which changes no optimal policy
       (:mod:`ltlaux.learning.deep.shaping`).
+    - ``head``: ``"embedding"`` (the default) or ``"state"`` (one output head per automaton
+      state; ``batch_size`` then counts real transitions, each trained for every state), see
+      :data:`HEAD_MODES`.
     - ``double``: Double DQN targets (the online network picks the action, the target
       network values it); ``False`` for the plain max.
     - ``device``: ``"auto"`` (CUDA where torch sees a GPU, else the CPU), ``"cpu"``,
@@ -107,6 +117,7 @@ class DeepConfig(RunConfig):
     huber_delta: float = 1.0
     max_grad_norm: float = 10.0
     relabel: str = "all"
+    head: str = "embedding"
     double: bool = True
     optimism: float = 0.0
     optimism_power: float = 2.0
@@ -139,6 +150,8 @@ class DeepConfig(RunConfig):
             raise ConfigError(f"expected hidden a non-empty tuple of integers >= 1, got {self.hidden!r}")
         if self.relabel not in RELABEL_MODES:
             raise ConfigError(f"expected relabel one of {', '.join(repr(m) for m in RELABEL_MODES)}, got {self.relabel!r}")
+        if self.head not in HEAD_MODES:
+            raise ConfigError(f"expected head one of {', '.join(repr(m) for m in HEAD_MODES)}, got {self.head!r}")
         if not isinstance(self.double, bool):
             raise ConfigError(f"expected double a bool, got {self.double!r}")
         check_int("num_envs", self.num_envs, 1)

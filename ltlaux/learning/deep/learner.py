@@ -105,7 +105,8 @@ class DeepLearner(Learner):
         self.sparse = int(getattr(self.features, "hot", 0)) > 0
         self.device = resolve_device(config.device)
         self.online = QNetwork(self.features.dim, max(states.num_states, 1), self.num_actions, config.hidden,
-                               seed=init_seed, sparse=self.sparse, extractor=self._extractor()).to(self.device)
+                               seed=init_seed, sparse=self.sparse, extractor=self._extractor(),
+                               heads=config.head == "state").to(self.device)
         self.target = copy.deepcopy(self.online)
         for p in self.target.parameters():
             p.requires_grad_(False)
@@ -233,14 +234,65 @@ class DeepLearner(Learner):
             return q
         return q + torch.from_numpy(self.counts.bonus(packed, ub).astype(np.float32)).to(q.device)
 
+    def targets_every_state(self, batch: dict[str, np.ndarray]) -> torch.Tensor:
+        """The regression targets ``(B, U)`` of a :meth:`ReplayBuffer.sample_every_state`
+        batch for the per-state heads: :meth:`targets` of every (slot, state) row, from one
+        forward pass of each network over the slots' next observations."""
+        cfg = self.config
+        n, dev = self.states.num_states, self.device
+        nxt = np.asarray(batch["next_state"])
+        size, width = nxt.shape
+        flat = {"state": np.tile(np.arange(width), size), "next_state": nxt.reshape(-1),
+                "reward": np.asarray(batch["reward"]).reshape(-1), "done": np.asarray(batch["done"]).reshape(-1),
+                "next_obs": np.repeat(np.asarray(batch["next_obs"]), width, axis=0) if self.counts is not None else None}
+        reward = flat["reward"].astype(np.float64)
+        if cfg.shaping > 0:
+            phi = self.potentials()
+            reward = reward + cfg.gamma * np.where(flat["done"], 0.0, phi[flat["next_state"]]) - phi[flat["state"]]
+        r = torch.from_numpy(reward.astype(np.float32).reshape(size, width)).to(dev)
+        done = torch.from_numpy(np.asarray(batch["done"], dtype=bool)).to(dev)
+        u2 = torch.from_numpy(np.where(nxt >= n, 0, nxt)).to(dev)[:, :, None].expand(-1, -1, self.num_actions)
+        with torch.no_grad():
+            x2 = self._x(batch["next_obs"])
+            q_next_target = self.target.all_states(x2).gather(1, u2)            # (B, U, A): Q(s', u'(u), .)
+            bonus = self._bootstrap_bonus(flat)
+            if bonus is not None:
+                bonus = bonus.view(size, width, -1)
+                q_next_target = q_next_target + bonus
+            if cfg.double:
+                q_online = self.online.all_states(x2).gather(1, u2)
+                if bonus is not None:
+                    q_online = q_online + bonus
+                q_next = q_next_target.gather(2, q_online.argmax(dim=2, keepdim=True)).squeeze(2)
+            else:
+                q_next = q_next_target.max(dim=2).values
+            return r + cfg.gamma * (~done).float() * q_next
+
     def _update(self) -> None:
         cfg = self.config
+        if self.online.heads and cfg.relabel == "all":
+            self._update_every_state()
+            return
         b = self.buffer.sample(self.rng, cfg.batch_size, self.states, cfg.relabel)
         y = self.targets(b)
         dev = self.device
         q = self.online(self._x(b["obs"]), torch.from_numpy(b["state"]).to(dev)).gather(
             1, torch.from_numpy(b["action"]).to(dev)[:, None]).squeeze(1)
-        loss = F.huber_loss(q, y, delta=cfg.huber_delta)
+        self._step(F.huber_loss(q, y, delta=cfg.huber_delta))
+
+    def _update_every_state(self) -> None:
+        """One update of the per-state heads: every sampled transition trains every state."""
+        cfg = self.config
+        b = self.buffer.sample_every_state(self.rng, cfg.batch_size, self.states)
+        y = self.targets_every_state(b)
+        dev = self.device
+        a = torch.from_numpy(b["action"]).to(dev)[:, None, None].expand(-1, y.shape[1], 1)
+        q = self.online.all_states(self._x(b["obs"])).gather(2, a).squeeze(2)
+        self._step(F.huber_loss(q, y, delta=cfg.huber_delta))
+
+    def _step(self, loss: torch.Tensor) -> None:
+        """The gradient step of one update's loss, then the target network's sync."""
+        cfg = self.config
         self._loss_sum = self._loss_sum + loss.detach()
         self._loss_count += 1
         self.optimiser.zero_grad()

@@ -1,14 +1,23 @@
 """The task-conditioned Q-network: ``Q(observation features, automaton state) -> |A| values``.
 
 The automaton state (one of the merged non-terminal states of every task, see
-:class:`ltlaux.learning.states.TaskStates`) enters through a learned embedding added to the
-first layer, which is exactly a linear layer over ``[features, one-hot(state)]``.
+:class:`ltlaux.learning.states.TaskStates`) enters in one of two ways:
+
+- ``heads=False`` (``DeepConfig(head="embedding")``): a learned embedding added to the
+  first layer, which is exactly a linear layer over ``[features, one-hot(state)]``;
+- ``heads=True`` (``head="state"``): the layers read the observation alone and the last one
+  has ``|A|`` outputs per automaton state, so one forward pass values every state
+  (:meth:`QNetwork.all_states`), as reward machines' QRM keeps one Q-function per state,
+  here with a shared torso.
+
 Initialisation draws from a ``torch.Generator`` seeded by the caller (no global state).
 
 >>> import torch
 >>> net = QNetwork(feature_dim=3, num_states=2, num_actions=4, hidden=(8,), seed=0)
 >>> net(torch.zeros(5, 3), torch.tensor([0, 1, 0, 1, 1])).shape
 torch.Size([5, 4])
+>>> QNetwork(3, 2, 4, hidden=(8,), seed=0, heads=True).all_states(torch.zeros(5, 3)).shape
+torch.Size([5, 2, 4])
 """
 
 from __future__ import annotations
@@ -88,11 +97,16 @@ class QNetwork(nn.Module):
     >>> cnn = QNetwork(Image((5, 5, 3)).dim, 2, 3, hidden=(8,), seed=0, extractor=Image((5, 5, 3)).module)
     >>> cnn(torch.zeros(4, 5, 5, 3), torch.tensor([0, 1, 0, 1])).shape
     torch.Size([4, 3])
+
+    With ``heads=True`` there is no state embedding; the output layer has ``num_states x
+    num_actions`` units and ``forward`` reads each row's state's block of them.
     """
 
     def __init__(self, feature_dim: int, num_states: int, num_actions: int, hidden: tuple[int, ...] = (256, 256),
-                 seed: int = 0, sparse: bool = False, extractor: Any = None) -> None:
+                 seed: int = 0, sparse: bool = False, extractor: Any = None, heads: bool = False) -> None:
         super().__init__()
+        self.heads = bool(heads)
+        self.num_states, self.num_actions = max(int(num_states), 1), int(num_actions)
         g = torch.Generator().manual_seed(int(seed))
         width = hidden[0]
         #: ``extractor(generator)`` makes the module before the first layer (``None``: none)
@@ -104,21 +118,22 @@ class QNetwork(nn.Module):
         self.obs_in: nn.Module = nn.Embedding(feature_dim, width) if sparse else nn.Linear(feature_dim, width)
         if sparse:
             self.obs_bias = nn.Parameter(torch.zeros(width))
-        self.state_in = nn.Embedding(max(num_states, 1), width)
+        self.state_in: nn.Embedding | None = None if self.heads else nn.Embedding(self.num_states, width)
         layers: list[nn.Module] = []
         for a, b in zip(hidden[:-1], hidden[1:]):
             layers += [nn.ReLU(), nn.Linear(a, b)]
-        layers += [nn.ReLU(), nn.Linear(hidden[-1], num_actions)]
+        layers += [nn.ReLU(), nn.Linear(hidden[-1], num_actions * (self.num_states if self.heads else 1))]
         self.body = nn.Sequential(*layers)
         # PyTorch's default Linear initialisation, drawn from our generator; the
         # embedding is the one-hot block of the first layer, so the same bound
-        fan_in = feature_dim + max(num_states, 1)
+        fan_in = feature_dim + (0 if self.heads else self.num_states)
         bound = 1.0 / math.sqrt(fan_in)
         with torch.no_grad():
             w = torch.empty(width, feature_dim).uniform_(-bound, bound, generator=g)   # the dense layout
             self.obs_in.weight.copy_(w.T if sparse else w)
             (self.obs_bias if sparse else self.obs_in.bias).uniform_(-bound, bound, generator=g)
-            self.state_in.weight.uniform_(-bound, bound, generator=g)
+            if self.state_in is not None:
+                self.state_in.weight.uniform_(-bound, bound, generator=g)
             for m in self.body:
                 if isinstance(m, nn.Linear):
                     b = 1.0 / math.sqrt(m.in_features)
@@ -134,13 +149,32 @@ class QNetwork(nn.Module):
         >>> torch.allclose(dense(x, u), sparse(torch.tensor([[2]]), u))
         True
         """
-        if self.sparse:
-            h = self.obs_in(features).sum(dim=1) + self.obs_bias
-        elif self.extractor is not None:
-            h = self.obs_in(self.extractor(features))
-        else:
-            h = self.obs_in(features)
+        h = self._first(features)
+        if self.state_in is None:
+            out = self.body(h).view(-1, self.num_states, self.num_actions)
+            return out[torch.arange(out.shape[0], device=out.device), states]
         return self.body(h + self.state_in(states))
+
+    def all_states(self, features: torch.Tensor) -> torch.Tensor:
+        """Q-values ``(N, U, A)`` of every automaton state (``heads=True`` only): one pass.
+
+        >>> net = QNetwork(2, 3, 4, hidden=(5,), seed=0, heads=True); x = torch.ones(2, 2)
+        >>> torch.equal(net.all_states(x)[:, 2], net(x, torch.tensor([2, 2])))
+        True
+        """
+        if self.state_in is not None:
+            from ltlaux.errors import ConfigError
+
+            raise ConfigError("expected a network with one head per automaton state (heads=True), got heads=False")
+        return self.body(self._first(features)).view(-1, self.num_states, self.num_actions)
+
+    def _first(self, features: torch.Tensor) -> torch.Tensor:
+        """The first layer's pre-activation of the observation."""
+        if self.sparse:
+            return self.obs_in(features).sum(dim=1) + self.obs_bias
+        if self.extractor is not None:
+            return self.obs_in(self.extractor(features))
+        return self.obs_in(features)
 
 
 class Adam:

@@ -118,6 +118,25 @@ class ReplayBuffer:
                 "state": u.astype(np.int64), "next_state": nxt.astype(np.int64),
                 "reward": reward.astype(np.float32), "done": end | self.terminated[slot]}
 
+    def sample_every_state(self, rng: np.random.Generator, batch_size: int, states: Any) -> dict[str, np.ndarray]:
+        """``batch_size`` slots drawn uniformly with replacement (one ``rng.integers`` call),
+        each relabelled for every automaton state: ``obs``, ``action``, ``next_obs`` per slot,
+        ``next_state``, ``reward``, ``done`` of shape ``(batch_size, U)`` (``done``: the
+        automaton's end or the env's termination), for the per-state heads.
+
+        >>> from ltlaux.learning.states import TaskStates
+        >>> s = TaskStates.from_tasks(["F(a & F b)"], letters=[(), ("a",), ("b",)])
+        >>> buf = ReplayBuffer(2, (), np.int64); buf.add(0, 1, 3, column=2, terminated=False, state=0)
+        >>> b = buf.sample_every_state(np.random.default_rng(0), 1, s)
+        >>> b["next_state"].tolist(), b["reward"].tolist(), b["done"].tolist()
+        ([[0, 2]], [[0.0, 1.0]], [[False, True]])
+        """
+        slot = rng.integers(0, self.size, size=batch_size)
+        nxt, reward, end = states.relabel(self.column[slot])            # (U, B) each
+        return {"obs": self.obs[slot], "action": self.action[slot], "next_obs": self.next_obs[slot],
+                "next_state": nxt.T.astype(np.int64), "reward": reward.T.astype(np.float32),
+                "done": end.T | self.terminated[slot][:, None]}
+
     def arrays(self) -> dict[str, np.ndarray]:
         """The stored transitions, for a checkpoint (the filled part only)."""
         return {k: getattr(self, k)[:self.size] for k in _ARRAYS}
