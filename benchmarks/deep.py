@@ -123,13 +123,14 @@ def deep_run(seed: int, relabel: str, args: argparse.Namespace) -> dict[str, Any
     env = kitchen()
     aux = _aux(args.target, env, args.aux)
     cfg = DeepConfig(steps=args.steps, eval_interval=args.eval_interval, gamma=args.gamma, horizon=args.horizon,
-                     relabel=relabel, seed=seed, **({} if args.defaults else KITCHEN_DEEP))
+                     relabel=relabel, seed=seed, **{**({} if args.defaults else KITCHEN_DEEP),
+                                                    **_fields(args.deep_fields or "")})
     run = ltlaux.train(env, args.target, aux, behaviour=args.behaviour, config=cfg)
     opt = np.array(run.optimal_steps)
     optimal = (run.curves.success >= 0.5) & (run.curves.lengths == opt[None, :])
     return _summary(f"deep ({relabel})", seed, run.curves.steps.tolist(), optimal, run.seconds,
                     {"relabelled": run.stats["relabelled"], "timing": run.stats["timing"],
-                     "automaton_states": run.bank.num_states})
+                     "automaton_states": run.bank.num_states, "head": cfg.head})
 
 
 def tabular_run(seed: int, args: argparse.Namespace) -> dict[str, Any]:
@@ -326,6 +327,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--from-json", default=None, metavar="PATH", help="print the tables of a saved --json output")
     parser.add_argument("--defaults", action="store_true",
                         help="part 1 with DeepConfig's defaults instead of its measured settings (KITCHEN_DEEP)")
+    parser.add_argument("--deep-fields", default=None, metavar="KEY=VALUE[,KEY=VALUE]",
+                        help="part 1's deep runs with these DeepConfig fields over its settings, e.g. head=state")
     parser.add_argument("--doorkey-seeds", type=int, default=3)
     parser.add_argument("--doorkey-steps", type=int, default=100_000)
     parser.add_argument("--doorkey-every", type=int, default=10_000)
@@ -366,8 +369,9 @@ def main(argv: list[str] | None = None) -> int:
     result: dict[str, Any] = {"machine": platform.machine(), "python": platform.python_version(),
                               "target": args.target, "behaviour": args.behaviour, "steps": args.steps,
                               "gamma": args.gamma, "horizon": args.horizon,
-                              "part1_settings": "DeepConfig defaults" if args.defaults else
-                              {k: list(v) if isinstance(v, tuple) else v for k, v in KITCHEN_DEEP.items()}}
+                              "part1_settings": ("DeepConfig defaults" if args.defaults else
+                                                 {k: list(v) if isinstance(v, tuple) else v for k, v in KITCHEN_DEEP.items()}),
+                              "part1_fields": _fields(args.deep_fields or "")}
     if "correctness" in parts:
         from joblib import Parallel, delayed
 
@@ -549,12 +553,14 @@ def _fields(text: str) -> dict[str, Any]:
     """``"gamma=0.99,target_update=100"`` -> ``{"gamma": 0.99, "target_update": 100}``: each part
     parsed as ``--env-arg`` is (:func:`ltlaux.envs.loading.parse_env_arg`: numbers, booleans, strings).
 
-    >>> _fields("gamma=0.99,target_update=100,relabel=all")
-    {'gamma': 0.99, 'target_update': 100, 'relabel': 'all'}
+    >>> _fields("gamma=0.99,target_update=100,relabel=all"), _fields("")
+    ({'gamma': 0.99, 'target_update': 100, 'relabel': 'all'}, {})
     """
     from ltlaux.envs.loading import parse_env_arg
     from ltlaux.errors import ConfigError
 
+    if not text:
+        return {}
     try:
         return dict(parse_env_arg(part) for part in text.split(","))
     except ConfigError:
@@ -565,7 +571,8 @@ def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
     if "runs" in result:
         print(f"Correctness and ablation: kitchen, {args.target} + {args.aux} TaskExplore tasks, behaviour "
               f"{args.behaviour}, {args.steps:,} steps, gamma {args.gamma}, horizon {args.horizon}; "
-              f"deep settings {result.get('part1_settings', KITCHEN_DEEP)}")
+              f"deep settings {result.get('part1_settings', KITCHEN_DEEP)}"
+              + (f" with {result['part1_fields']}" if result.get("part1_fields") else ""))
         print(_table(result["runs"]))
         for learner in ("deep (all)", "deep (behaviour)", "tabular"):
             mine = [r for r in result["runs"] if r["learner"] == learner]

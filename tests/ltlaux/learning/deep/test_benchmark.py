@@ -30,13 +30,16 @@ def _module():
 
 def test_correctness_part_runs_with_either_settings(capsys) -> None:
     module = _module()
-    for extra in ([], ["--defaults"]):
+    for extra in ([], ["--defaults"], ["--defaults", "--deep-fields", "head=state"]):
         assert module.main(["--parts", "correctness", "--json", "--seeds", "1", "--steps", "1000", "--eval-interval",
                             "500", "--aux", "3", "--no-ablation", "--figure", "", *extra]) == 0
         out = json.loads(capsys.readouterr().out)
         deep = [r for r in out["runs"] if r["learner"] == "deep (all)"]
         assert len(deep) == 1 and deep[0]["aux"] == 3
         assert (out["part1_settings"] == "DeepConfig defaults") == bool(extra)
+        heads = "--deep-fields" in extra
+        assert out["part1_fields"] == ({"head": "state"} if heads else {})
+        assert deep[0]["head"] == ("state" if heads else "embedding")
 
 
 def test_the_scale_parts_tables_print_from_saved_json(tmp_path, capsys) -> None:
