@@ -343,6 +343,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--paper-every", type=int, default=20_000)
     parser.add_argument("--paper-variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]",
                         help="extra deep rows of part 7: the defaults with these DeepConfig fields (repeatable)")
+    parser.add_argument("--paper-figure", default="docs/deep_paper.png", help="part 7's figure path ('' for none)")
     args = parser.parse_args(argv)
     if args.from_json:
         with open(args.from_json, encoding="utf-8") as fh:
@@ -508,7 +509,23 @@ def doorkey_figure(runs: list[dict[str, Any]], path: str) -> None:
 
 
 def paper_part(args: argparse.Namespace) -> dict[str, Any]:
-    """Part 7: the paper's food task + 20 TaskExplore tasks on the built-in house, deep vs tabular."""
+    """Part 7: the paper's food task + 20 TaskExplore tasks on the built-in house, deep vs tabular
+    (the runs in ``--jobs`` processes; every row keeps its curves)."""
+    from joblib import Parallel, delayed
+
+    variants = [("deep", {})] + [(f"deep {v}", _fields(v)) for v in args.paper_variant] + [("tabular", {})]
+    jobs = [(learner, fields, seed) for learner, fields in variants for seed in range(args.paper_seeds)]
+    rows = Parallel(n_jobs=args.jobs)(delayed(_paper_run)(*job, args.paper_steps, args.paper_every) for job in jobs)
+    out = {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every}
+    if args.paper_figure:
+        paper_figure(rows, args.paper_figure)
+        out["figure"] = args.paper_figure
+    return out
+
+
+def _paper_run(learner: str, fields: dict[str, Any], seed: int, steps: int, every: int) -> dict[str, Any]:
+    """One run of part 7: the deep learner's defaults with the paper's gamma and horizon (and
+    a variant's fields), or the tabular learner with ``experiment paper``'s settings."""
     import torch
 
     import homegrid
@@ -517,36 +534,64 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
     from ltlaux.learning import DeepConfig
 
     torch.set_num_threads(1)
-    env = homegrid.make()
-    aux = _aux(PAPER_TASK, env, 20)
-    rows = []
-    variants = [("deep", {})] + [(f"deep {v}", _fields(v)) for v in args.paper_variant] + [("tabular", {})]
-    for learner, fields in variants:
-        for seed in range(args.paper_seeds):
-            _progress(f"paper: {learner} seed {seed}")
-            if learner != "tabular":    # the defaults, with the paper's gamma and horizon (and a variant's fields)
-                cfg: Any = DeepConfig(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed,
-                                      **{"gamma": PAPER_TRAIN.gamma, "horizon": PAPER_TRAIN.horizon, **fields})
-                fields = {k: getattr(cfg, k) for k in fields}        # as the learner reads them
-            else:
-                cfg = PAPER_TRAIN.replace(steps=args.paper_steps, eval_interval=args.paper_every, seed=seed)
-            began = time.perf_counter()
-            run = ltlaux.train(homegrid.make(), PAPER_TASK, aux, config=cfg)
-            seconds = time.perf_counter() - began
-            opt = np.array(run.optimal_steps)
-            lengths = np.asarray(run.curves.lengths)
-            success = np.asarray(run.curves.success) >= 0.5
-            optimal = success & (lengths == opt[None, :])
-            need = math.ceil(0.9 * (len(opt) - 1))
-            ok = [bool(o[0]) and int(o[1:].sum()) >= need for o in optimal]
-            rows.append({"learner": learner, "fields": fields, "seed": seed, "seconds": seconds, "steps": run.steps,
-                         "episodes": run.episodes, "accepted_episodes": run.accepted_episodes,
-                         "target_success": float(run.final_success_rate[0]),
-                         "aux_success": int(sum(x >= 0.5 for x in run.final_success_rate[1:])),
-                         "target_optimal": bool(optimal[-1, 0]), "aux_optimal": int(optimal[-1, 1:].sum()),
-                         "aux": len(opt) - 1, "steps_to_90": _first(run.curves.steps.tolist(), ok),
-                         "target_first_optimal": _first(run.curves.steps.tolist(), optimal[:, 0].tolist())})
-    return {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every}
+    aux = _aux(PAPER_TASK, homegrid.make(), 20)
+    _progress(f"paper: {learner} seed {seed}")
+    if learner != "tabular":
+        cfg: Any = DeepConfig(steps=steps, eval_interval=every, seed=seed,
+                              **{"gamma": PAPER_TRAIN.gamma, "horizon": PAPER_TRAIN.horizon, **fields})
+        fields = {k: getattr(cfg, k) for k in fields}        # as the learner reads them
+    else:
+        cfg = PAPER_TRAIN.replace(steps=steps, eval_interval=every, seed=seed)
+    began = time.perf_counter()
+    run = ltlaux.train(homegrid.make(), PAPER_TASK, aux, config=cfg)
+    seconds = time.perf_counter() - began
+    opt = np.array(run.optimal_steps)
+    lengths = np.asarray(run.curves.lengths)
+    success = np.asarray(run.curves.success) >= 0.5
+    optimal = success & (lengths == opt[None, :])
+    need = math.ceil(0.9 * (len(opt) - 1))
+    ok = [bool(o[0]) and int(o[1:].sum()) >= need for o in optimal]
+    return {"learner": learner, "fields": fields, "seed": seed, "seconds": seconds, "steps": run.steps,
+            "episodes": run.episodes, "accepted_episodes": run.accepted_episodes,
+            "head": getattr(cfg, "head", None),
+            "target_success": float(run.final_success_rate[0]),
+            "aux_success": int(sum(x >= 0.5 for x in run.final_success_rate[1:])),
+            "target_optimal": bool(optimal[-1, 0]), "aux_optimal": int(optimal[-1, 1:].sum()),
+            "aux": len(opt) - 1, "steps_to_90": _first(run.curves.steps.tolist(), ok),
+            "target_first_optimal": _first(run.curves.steps.tolist(), optimal[:, 0].tolist()),
+            "curve_steps": run.curves.steps.tolist(), "curve_target_optimal": optimal[:, 0].tolist(),
+            "curve_aux_optimal": optimal[:, 1:].sum(axis=1).tolist()}
+
+
+def paper_figure(rows: list[dict[str, Any]], path: str) -> None:
+    """Part 7's curves: auxiliary tasks at the optimum vs steps, one line per run, a marker where
+    the target is at its optimum."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    learners = list(dict.fromkeys(r["learner"] for r in rows))
+    cmap = plt.get_cmap("tab10")
+    for k, learner in enumerate(learners):
+        for j, r in enumerate(x for x in rows if x["learner"] == learner):
+            steps, aux, target = r["curve_steps"], r["curve_aux_optimal"], r["curve_target_optimal"]
+            ax.plot(steps, aux, color=cmap(k), lw=1.2, alpha=0.85, label=learner if j == 0 else None,
+                    ls="--" if learner == "tabular" else "-")
+            hit = [i for i, t in enumerate(target) if t]
+            ax.plot([steps[i] for i in hit], [aux[i] for i in hit], "o", color=cmap(k), ms=2.5)
+    n_aux = rows[0]["aux"]
+    ax.axhline(math.ceil(0.9 * n_aux), color="k", lw=0.6, ls=":")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel(f"auxiliary tasks at the optimum (of {n_aux})")
+    ax.set_ylim(-0.5, n_aux + 0.5)
+    ax.set_title("built-in house, the paper's food task + 20 TaskExplore tasks; dots: target at its optimum",
+                 fontsize=8)
+    ax.legend(fontsize=7, loc="upper left")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
 
 
 def _fields(text: str) -> dict[str, Any]:
@@ -643,12 +688,14 @@ def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
         p = result["paper"]
         print(f"\nThe paper's task on the built-in house, {p['steps']:,} steps, evaluations every {p['every']:,}:")
         width = max([8] + [len(r["learner"]) for r in p["rows"]])
-        print(f"{'learner':<{width}} {'seed':>4} {'target':>6} {'aux optimal':>11} {'target optimal at':>17} "
+        print(f"{'learner':<{width}} {'seed':>4} {'target':>6} {'aux optimal':>11} {'most':>4} {'target optimal at':>17} "
               f"{'90% at':>8} {'seconds':>8} {'episodes satisfying the target':>30}")
         for r in p["rows"]:
             sat = f"{r['accepted_episodes']:,} of {r['episodes']:,}" if "episodes" in r else "-"
+            most = max(r["curve_aux_optimal"]) if r.get("curve_aux_optimal") else "-"
             print(f"{r['learner']:<{width}} {r['seed']:>4} {str(r['target_optimal']):>6} {r['aux_optimal']:>5} / {r['aux']:<3} "
-                  f"{_fmt(r['target_first_optimal']):>17} {_fmt(r['steps_to_90']):>8} {r['seconds']:>8.1f} {sat:>30}")
+                  f"{most:>4} {_fmt(r['target_first_optimal']):>17} {_fmt(r['steps_to_90']):>8} {r['seconds']:>8.1f} "
+                  f"{sat:>30}")
     if "relabel_costs" in result:
         c = result["relabel_costs"]
         print(f"store and relabel, {c['automaton_states']} states x {c['transitions']:,} transitions: tables "

@@ -66,11 +66,18 @@ def test_the_scale_parts_tables_print_from_saved_json(tmp_path, capsys) -> None:
     assert "learned at 100" in out and "2 of 8" in out and "ltlaux / SB3 steps/s: 1.25x" in out
 
 
-def test_the_paper_part_adds_a_row_per_variant_with_its_fields(capsys) -> None:
+def test_the_paper_part_adds_a_row_per_variant_with_its_fields(tmp_path, capsys) -> None:
     module = _module()
+    figure = tmp_path / "paper.png"
     assert module.main(["--parts", "paper", "--json", "--paper-seeds", "1", "--paper-steps", "400", "--paper-every",
-                        "200", "--paper-variant", "optimism=1", "--paper-variant", "gamma=0.99,target_update=7"]) == 0
-    rows = json.loads(capsys.readouterr().out)["paper"]["rows"]
+                        "200", "--paper-variant", "optimism=1", "--paper-variant", "gamma=0.99,target_update=7",
+                        "--paper-variant", "head=state", "--paper-figure", str(figure), "--jobs", "2"]) == 0
+    paper = json.loads(capsys.readouterr().out)["paper"]
+    rows = [r for r in paper["rows"] if r["learner"] != "deep head=state"]
+    heads = [r for r in paper["rows"] if r["learner"] == "deep head=state"]
+    assert [r["head"] for r in heads] == ["state"] and rows[0]["head"] == "embedding"
+    assert paper["figure"] == str(figure) and figure.stat().st_size > 10_000
+    assert all(r["curve_steps"] == [0, 200, 400] and len(r["curve_aux_optimal"]) == 3 for r in paper["rows"])
     assert [(r["learner"], r["fields"], r["steps"]) for r in rows] == [
         ("deep", {}, 400), ("deep optimism=1", {"optimism": 1.0}, 400),
         ("deep gamma=0.99,target_update=7", {"gamma": 0.99, "target_update": 7}, 400), ("tabular", {}, 400)]
