@@ -54,10 +54,12 @@ DoorKey setting: collecting only (no update) and learning (the default schedule)
 Part 7 (``paper``) -- the paper's food task and its 20 TaskExplore tasks on the built-in
 house (cell-index observations, one-hot features), epsilon-greedy on the target, for the
 deep learner (defaults; each ``--paper-variant KEY=VALUE[,KEY=VALUE]`` adds rows of the
-defaults with those DeepConfig fields, e.g. ``optimism=1`` or ``gamma=0.99,target_update=100``) and the tabular
-learner (``experiment paper``'s defaults): the
-first evaluation with the target and >= 90% of the auxiliary tasks at the BFS optimum,
-and the wall time, ``--paper-seeds`` seeds of ``--paper-steps`` steps.
+defaults with those DeepConfig fields, e.g. ``head=state`` or ``gamma=0.99,target_update=100``) and the tabular
+learner (``experiment paper``'s defaults; ``--paper-learners`` picks which of the two run beside
+the variants): the first evaluation with the target and >= 90% of the auxiliary tasks at the
+BFS optimum, the most auxiliary tasks at the optimum at one evaluation, and the wall time,
+``--paper-seeds`` seeds of ``--paper-steps`` steps, in ``--jobs`` processes; the figure
+``--paper-figure`` (default ``docs/deep_paper.png``) draws every run's curve.
 
 Usage::
 
@@ -343,6 +345,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--paper-every", type=int, default=20_000)
     parser.add_argument("--paper-variant", action="append", default=[], metavar="KEY=VALUE[,KEY=VALUE]",
                         help="extra deep rows of part 7: the defaults with these DeepConfig fields (repeatable)")
+    parser.add_argument("--paper-learners", default="deep,tabular",
+                        help="part 7's rows beside the variants: deep (the defaults), tabular, or both (default)")
     parser.add_argument("--paper-figure", default="docs/deep_paper.png", help="part 7's figure path ('' for none)")
     args = parser.parse_args(argv)
     if args.from_json:
@@ -513,7 +517,9 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
     (the runs in ``--jobs`` processes; every row keeps its curves)."""
     from joblib import Parallel, delayed
 
-    variants = [("deep", {})] + [(f"deep {v}", _fields(v)) for v in args.paper_variant] + [("tabular", {})]
+    chosen = set(args.paper_learners.split(","))
+    variants = ([("deep", {})] if "deep" in chosen else []) + [(f"deep {v}", _fields(v)) for v in args.paper_variant] \
+        + ([("tabular", {})] if "tabular" in chosen else [])
     jobs = [(learner, fields, seed) for learner, fields in variants for seed in range(args.paper_seeds)]
     rows = Parallel(n_jobs=args.jobs)(delayed(_paper_run)(*job, args.paper_steps, args.paper_every) for job in jobs)
     out = {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every}

@@ -78,6 +78,9 @@ def test_the_paper_part_adds_a_row_per_variant_with_its_fields(tmp_path, capsys)
     assert [r["head"] for r in heads] == ["state"] and rows[0]["head"] == "embedding"
     assert paper["figure"] == str(figure) and figure.stat().st_size > 10_000
     assert all(r["curve_steps"] == [0, 200, 400] and len(r["curve_aux_optimal"]) == 3 for r in paper["rows"])
+    assert module.main(["--parts", "paper", "--json", "--paper-seeds", "1", "--paper-steps", "200", "--paper-every",
+                        "100", "--paper-learners", "tabular", "--paper-figure", ""]) == 0
+    assert [r["learner"] for r in json.loads(capsys.readouterr().out)["paper"]["rows"]] == ["tabular"]
     assert [(r["learner"], r["fields"], r["steps"]) for r in rows] == [
         ("deep", {}, 400), ("deep optimism=1", {"optimism": 1.0}, 400),
         ("deep gamma=0.99,target_update=7", {"gamma": 0.99, "target_update": 7}, 400), ("tabular", {}, 400)]
