@@ -247,8 +247,8 @@ class PaperConfig:
         settings of :data:`PAPER_DEEP` (``alpha`` and ``q_init`` do not apply).
 
         >>> cfg = PaperConfig(learner="deep").with_changes(steps=100, eval_interval=50)
-        >>> d = cfg.learner_for("ours", seed=2); type(d).__name__, d.steps, d.seed, d.hidden
-        ('DeepConfig', 100, 2, (128, 128))
+        >>> d = cfg.learner_for("ours", seed=2); type(d).__name__, d.steps, d.seed, d.hidden, d.head
+        ('DeepConfig', 100, 2, (128, 128), 'state')
         >>> PaperConfig(learner="deep", deep={"num_envs": 2, "features": "flat"}).with_changes(
         ...     steps=100, eval_interval=50).learner_for("ours", 0).num_envs
         2
@@ -420,8 +420,10 @@ FAST = dict(seeds=3, steps=300_000, eval_interval=10_000)
 #: The smaller default budget of ``experiment paper --learner deep`` (a network update per step).
 DEEP_BUDGET = dict(steps=30_000, eval_interval=5_000)
 
-#: The network settings of the deep paper runs (the rest of ``DeepConfig`` at its defaults).
-PAPER_DEEP: dict[str, Any] = {"hidden": (128, 128), "batch_size": 128, "epsilon_decay_steps": 10_000}
+#: The network settings of the deep paper runs (the rest of ``DeepConfig`` at its defaults);
+#: one output head per automaton state, which learned the paper's task on the built-in house
+#: where the state embedding did not (``benchmarks/deep.py --parts paper``, docs/deep.md).
+PAPER_DEEP: dict[str, Any] = {"hidden": (128, 128), "batch_size": 128, "epsilon_decay_steps": 10_000, "head": "state"}
 
 
 def fast_config(**changes: Any) -> PaperConfig:

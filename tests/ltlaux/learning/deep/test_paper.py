@@ -40,3 +40,16 @@ def test_the_deep_budget_is_the_default_and_runs_match_the_tabular_fields() -> N
     assert deep["steps"] == tab["steps"] and deep["optimal_steps"] == tab["optimal_steps"]
     assert sum(deep["visits"]) == 400 + deep["episodes"] + 1
     assert deep["target_online"][0] is None and len(deep["target_online"]) == 3 and deep["train"]["learner"] == "deep"
+
+
+def test_the_paper_runs_have_one_head_per_automaton_state_unless_the_flag_says_otherwise() -> None:
+    import argparse
+
+    from ltlaux.commands.experiment import config_from_args, register
+
+    parser = argparse.ArgumentParser()
+    register(parser.add_subparsers())
+    base = ["experiment", "paper", "--learner", "deep", "--fast"]
+    assert config_from_args(parser.parse_args(base)).learner_for("ours", 0).head == "state"
+    cfg = config_from_args(parser.parse_args([*base, "--head", "embedding"]))
+    assert cfg.learner_for("baseline1", 1).head == "embedding"
