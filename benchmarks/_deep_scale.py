@@ -164,8 +164,10 @@ def _stretches(train: Callable[[int], None], evaluate: Callable[[], float], budg
 
 def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int, num_envs: int = 1,
                vector: str = "sync", image_only: bool = True, env_id: str = DOORKEY, horizon: int | None = None,
-               every_task: bool = False, timed_after: int | None = None) -> dict[str, Any]:
-    """ltlaux's deep learner on DoorKey images, target and auxiliary tasks (see the module docstring)."""
+               every_task: bool = False, timed_after: int | None = None,
+               fields: dict[str, Any] | None = None) -> dict[str, Any]:
+    """ltlaux's deep learner on DoorKey images, target and auxiliary tasks (see the module docstring);
+    ``fields``: DeepConfig fields over :data:`SETTINGS` (and over ``double=False``)."""
     import torch
 
     from ltlaux.envs.minigrid import minigrid_labeller
@@ -173,8 +175,8 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
 
     torch.set_num_threads(1)
     target, aux = tasks
-    settings = dict(SETTINGS, horizon=horizon or SETTINGS["horizon"])
-    cfg = DeepConfig(steps=budget, eval_interval=10**9, seed=seed, double=False, num_envs=num_envs, vector=vector,
+    settings = dict(SETTINGS, horizon=horizon or SETTINGS["horizon"], double=False, **(fields or {}))
+    cfg = DeepConfig(steps=budget, eval_interval=10**9, seed=seed, num_envs=num_envs, vector=vector,
                      chunk_steps=max(num_envs, 1000 // num_envs * num_envs), eval_episodes=1, **settings)
     trainer = Trainer.create(doorkey_env(image_only, env_id), target, aux, labeller=minigrid_labeller, config=cfg)
     policy = None
@@ -200,7 +202,7 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
             float(ltlaux.evaluate(doorkey_env(image_only, env_id), run.policy(k), episodes=HELD_OUT_LAYOUTS,
                                   seed=HELD_OUT_SEED, labeller=minigrid_labeller, horizon=settings["horizon"]).success_rate)
             for k in range(len(run.tasks))]
-    out.update(learner="ltlaux", tasks=1 + len(aux), automaton_states=int(trainer.bank.num_states),
+    out.update(learner="ltlaux", tasks=1 + len(aux), automaton_states=int(trainer.bank.num_states), fields=fields or {},
                updates=int(trainer.learner.updates), num_envs=num_envs, vector=vector)
     if getattr(trainer.stepper, "close", None):
         trainer.stepper.close()

@@ -338,6 +338,8 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--peer-steps", type=int, default=100_000, help="budget of the SB3 and pycrm rows")
     parser.add_argument("--vector-steps", type=int, default=4_000)
     parser.add_argument("--objects-steps", type=int, default=60_000)
+    parser.add_argument("--objects-fields", default=None, metavar="KEY=VALUE[,KEY=VALUE]",
+                        help="part 4b's DeepConfig fields over part 5's settings, e.g. double=true,head=state")
     parser.add_argument("--speed-steps", type=int, default=10_000)
     parser.add_argument("--speed-repeats", type=int, default=2)
     parser.add_argument("--paper-seeds", type=int, default=3)
@@ -451,7 +453,8 @@ def scale_parts(parts: set[str], args: argparse.Namespace, result: dict[str, Any
         room_tasks = D.doorkey_tasks(20, env_id=D.OBJECTS_ROOM, target_text=D.OBJECTS_TARGET)
         result["objects_tasks"] = [room_tasks[0], *room_tasks[1]]
         result["objects"] = D.run_ltlaux(room_tasks, 0, args.objects_steps, args.doorkey_every, env_id=D.OBJECTS_ROOM,
-                                         horizon=100, every_task=True) | {"seed": 0}
+                                         horizon=100, every_task=True, fields=_fields(args.objects_fields or "")) \
+            | {"seed": 0}
     if "vector" in parts:
         rows = []
         for learn in (False, True):
