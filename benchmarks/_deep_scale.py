@@ -175,7 +175,7 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
 
     torch.set_num_threads(1)
     target, aux = tasks
-    settings = dict(SETTINGS, horizon=horizon or SETTINGS["horizon"], double=False, **(fields or {}))
+    settings = {**SETTINGS, "horizon": horizon or SETTINGS["horizon"], "double": False, **(fields or {})}
     cfg = DeepConfig(steps=budget, eval_interval=10**9, seed=seed, num_envs=num_envs, vector=vector,
                      chunk_steps=max(num_envs, 1000 // num_envs * num_envs), eval_episodes=1, **settings)
     trainer = Trainer.create(doorkey_env(image_only, env_id), target, aux, labeller=minigrid_labeller, config=cfg)

@@ -84,3 +84,30 @@ def test_the_paper_part_adds_a_row_per_variant_with_its_fields(tmp_path, capsys)
     assert [(r["learner"], r["fields"], r["steps"]) for r in rows] == [
         ("deep", {}, 400), ("deep optimism=1", {"optimism": 1.0}, 400),
         ("deep gamma=0.99,target_update=7", {"gamma": 0.99, "target_update": 7}, 400), ("tabular", {}, 400)]
+
+
+def test_the_scale_runs_take_deep_fields_over_the_shared_settings(monkeypatch) -> None:
+    import sys
+
+    import pytest
+
+    import ltlaux.learning as learning
+
+    pytest.importorskip("minigrid")
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    import _deep_scale as D
+
+    seen = []
+    original = learning.DeepConfig
+
+    class Spy(original):  # type: ignore[misc, valid-type]
+        def __post_init__(self) -> None:
+            super().__post_init__()
+            seen.append((self.double, self.head, self.horizon))
+
+    monkeypatch.setattr(learning, "DeepConfig", Spy)
+    out = D.run_ltlaux(("F key", []), 0, 300, 300, horizon=20, fields={"double": True, "head": "state"})
+    plain = D.run_ltlaux(("F key", []), 0, 300, 300, horizon=20)
+    assert out["fields"] == {"double": True, "head": "state"} and plain["fields"] == {}
+    assert [s for s in seen] == [(True, "state", 20), (False, "embedding", 20)]
+    assert "_deep_scale" in sys.modules
