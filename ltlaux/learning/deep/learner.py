@@ -165,12 +165,7 @@ class DeepLearner(Learner):
         x2 = self._x(batch["next_obs"])
         u2 = torch.from_numpy(np.where(batch["next_state"] >= n, 0, batch["next_state"]).astype(np.int64)).to(dev)
         done = torch.from_numpy(np.asarray(batch["done"], dtype=bool)).to(dev)
-        reward = np.asarray(batch["reward"], dtype=np.float64)
-        if cfg.shaping > 0:                   # gamma * phi(u') - phi(u); phi = 0 where the episode ends
-            phi = self.potentials()
-            ended = np.asarray(batch["done"], dtype=bool)
-            reward = reward + cfg.gamma * np.where(ended, 0.0, phi[batch["next_state"]]) - phi[batch["state"]]
-        r = torch.from_numpy(reward.astype(np.float32)).to(dev)
+        r = torch.from_numpy(self._shaped(batch).astype(np.float32)).to(dev)
         with torch.no_grad():
             q_next_target = self.target(x2, u2)
             bonus = self._bootstrap_bonus(batch)
@@ -181,6 +176,16 @@ class DeepLearner(Learner):
             else:
                 q_next = (q_next_target if bonus is None else q_next_target + bonus).max(dim=1).values
             return r + cfg.gamma * (~done).float() * q_next
+
+    def _shaped(self, rows: dict[str, np.ndarray]) -> np.ndarray:
+        """The rows' rewards (float64), plus ``gamma * phi(u') - phi(u)`` when ``shaping`` > 0
+        (``phi`` = 0 where the episode ends)."""
+        reward = np.asarray(rows["reward"], dtype=np.float64)
+        if self.config.shaping > 0:
+            phi = self.potentials()
+            ended = np.asarray(rows["done"], dtype=bool)
+            reward = reward + self.config.gamma * np.where(ended, 0.0, phi[rows["next_state"]]) - phi[rows["state"]]
+        return reward
 
     def potentials(self) -> np.ndarray:
         """``phi`` of every state id (``U + 2``: accept and dead last, 0), for ``shaping`` > 0,
@@ -245,11 +250,7 @@ class DeepLearner(Learner):
         flat = {"state": np.tile(np.arange(width), size), "next_state": nxt.reshape(-1),
                 "reward": np.asarray(batch["reward"]).reshape(-1), "done": np.asarray(batch["done"]).reshape(-1),
                 "next_obs": np.repeat(np.asarray(batch["next_obs"]), width, axis=0) if self.counts is not None else None}
-        reward = flat["reward"].astype(np.float64)
-        if cfg.shaping > 0:
-            phi = self.potentials()
-            reward = reward + cfg.gamma * np.where(flat["done"], 0.0, phi[flat["next_state"]]) - phi[flat["state"]]
-        r = torch.from_numpy(reward.astype(np.float32).reshape(size, width)).to(dev)
+        r = torch.from_numpy(self._shaped(flat).astype(np.float32).reshape(size, width)).to(dev)
         done = torch.from_numpy(np.asarray(batch["done"], dtype=bool)).to(dev)
         u2 = torch.from_numpy(np.where(nxt >= n, 0, nxt)).to(dev)[:, :, None].expand(-1, -1, self.num_actions)
         with torch.no_grad():
