@@ -136,3 +136,18 @@ def test_the_ablation_with_heads_trains_the_behaviour_states_rows_only() -> None
 def test_the_mode_is_checked() -> None:
     with pytest.raises(ConfigError, match=r"expected head one of 'embedding', 'state', got 'tree'"):
         DeepConfig(head="tree")
+
+
+def test_an_env_termination_ends_every_states_row() -> None:
+    lake = __import__("gymnasium").make("FrozenLake-v1", is_slippery=False)   # holes terminate
+
+    def label(obs, info):
+        return frozenset({"goal"} if obs == 15 else ())
+
+    t = Trainer.create(lake, "F goal", ["G !goal"], labeller=label, behaviour="random",
+                       config=SMALL.replace(horizon=100, learning_starts=10**6))
+    t.advance(600)
+    b = t.learner.buffer.sample_every_state(np.random.default_rng(0), 2_000, t.bank)
+    hole = np.isin(b["next_obs"], [5, 7, 11, 12])
+    assert hole.any() and b["done"][hole].all()
+    assert not b["done"][~hole & (b["next_obs"] != 15)][:, 0].any()     # F goal goes on elsewhere
