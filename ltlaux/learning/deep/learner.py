@@ -159,7 +159,6 @@ class DeepLearner(Learner):
         where ``a*`` is the online network's choice (Double DQN; the target network's max with
         ``double=False``) and a done row (the automaton ended, or the env terminated) does not
         bootstrap."""
-        cfg = self.config
         n = self.states.num_states
         dev = self.device
         x2 = self._x(batch["next_obs"])
@@ -167,15 +166,22 @@ class DeepLearner(Learner):
         done = torch.from_numpy(np.asarray(batch["done"], dtype=bool)).to(dev)
         r = torch.from_numpy(self._shaped(batch).astype(np.float32)).to(dev)
         with torch.no_grad():
-            q_next_target = self.target(x2, u2)
-            bonus = self._bootstrap_bonus(batch)
-            if cfg.double:
-                q_online = self.online(x2, u2)
-                best = (q_online if bonus is None else q_online + bonus).argmax(dim=1, keepdim=True)
-                q_next = (q_next_target if bonus is None else q_next_target + bonus).gather(1, best).squeeze(1)
-            else:
-                q_next = (q_next_target if bonus is None else q_next_target + bonus).max(dim=1).values
-            return r + cfg.gamma * (~done).float() * q_next
+            return self._backup(r, done, self.target(x2, u2), lambda: self.online(x2, u2), self._bootstrap_bonus(batch))
+
+    def _backup(self, r: torch.Tensor, done: torch.Tensor, q_target: torch.Tensor, q_online: Any,
+                bonus: torch.Tensor | None) -> torch.Tensor:
+        """``r + gamma * (1 - done) * Q_target(s', u', a*)`` over the last axis (the actions) of
+        ``q_target``: ``a*`` is ``q_online()``'s argmax with ``double`` (called only then), else
+        ``q_target``'s own max; ``bonus`` (OPIQ's term, or ``None``) is added to both first."""
+        cfg = self.config
+        if bonus is not None:
+            q_target = q_target + bonus
+        if cfg.double:
+            online = q_online() if bonus is None else q_online() + bonus
+            q_next = q_target.gather(-1, online.argmax(dim=-1, keepdim=True)).squeeze(-1)
+        else:
+            q_next = q_target.max(dim=-1).values
+        return r + cfg.gamma * (~done).float() * q_next
 
     def _shaped(self, rows: dict[str, np.ndarray]) -> np.ndarray:
         """The rows' rewards (float64), plus ``gamma * phi(u') - phi(u)`` when ``shaping`` > 0
@@ -243,7 +249,6 @@ class DeepLearner(Learner):
         """The regression targets ``(B, U)`` of a :meth:`ReplayBuffer.sample_every_state`
         batch for the per-state heads: :meth:`targets` of every (slot, state) row, from one
         forward pass of each network over the slots' next observations."""
-        cfg = self.config
         n, dev = self.states.num_states, self.device
         nxt = np.asarray(batch["next_state"])
         size, width = nxt.shape
@@ -255,19 +260,10 @@ class DeepLearner(Learner):
         u2 = torch.from_numpy(np.where(nxt >= n, 0, nxt)).to(dev)[:, :, None].expand(-1, -1, self.num_actions)
         with torch.no_grad():
             x2 = self._x(batch["next_obs"])
-            q_next_target = self.target.all_states(x2).gather(1, u2)            # (B, U, A): Q(s', u'(u), .)
             bonus = self._bootstrap_bonus(flat)
-            if bonus is not None:
-                bonus = bonus.view(size, width, -1)
-                q_next_target = q_next_target + bonus
-            if cfg.double:
-                q_online = self.online.all_states(x2).gather(1, u2)
-                if bonus is not None:
-                    q_online = q_online + bonus
-                q_next = q_next_target.gather(2, q_online.argmax(dim=2, keepdim=True)).squeeze(2)
-            else:
-                q_next = q_next_target.max(dim=2).values
-            return r + cfg.gamma * (~done).float() * q_next
+            return self._backup(r, done, self.target.all_states(x2).gather(1, u2),     # (B, U, A): Q(s', u'(u), .)
+                                lambda: self.online.all_states(x2).gather(1, u2),
+                                None if bonus is None else bonus.view(size, width, -1))
 
     def _update(self) -> None:
         cfg = self.config
