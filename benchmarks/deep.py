@@ -524,7 +524,11 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
     variants = ([("deep", {})] if "deep" in chosen else []) + [(f"deep {v}", _fields(v)) for v in args.paper_variant] \
         + ([("tabular", {})] if "tabular" in chosen else [])
     jobs = [(learner, fields, seed) for learner, fields in variants for seed in range(args.paper_seeds)]
-    rows = Parallel(n_jobs=args.jobs)(delayed(_paper_run)(*job, args.paper_steps, args.paper_every) for job in jobs)
+    import homegrid
+
+    aux = _aux(PAPER_TASK, homegrid.make(), 20)            # once, for every run
+    rows = Parallel(n_jobs=args.jobs)(delayed(_paper_run)(*job, aux, args.paper_steps, args.paper_every)
+                                      for job in jobs)
     out = {"task": PAPER_TASK, "rows": rows, "steps": args.paper_steps, "every": args.paper_every}
     if args.paper_figure:
         paper_figure(rows, args.paper_figure)
@@ -532,7 +536,8 @@ def paper_part(args: argparse.Namespace) -> dict[str, Any]:
     return out
 
 
-def _paper_run(learner: str, fields: dict[str, Any], seed: int, steps: int, every: int) -> dict[str, Any]:
+def _paper_run(learner: str, fields: dict[str, Any], seed: int, aux: list[str], steps: int,
+               every: int) -> dict[str, Any]:
     """One run of part 7: the deep learner's defaults with the paper's gamma and horizon (and
     a variant's fields), or the tabular learner with ``experiment paper``'s settings."""
     import torch
@@ -543,7 +548,6 @@ def _paper_run(learner: str, fields: dict[str, Any], seed: int, steps: int, ever
     from ltlaux.learning import DeepConfig
 
     torch.set_num_threads(1)
-    aux = _aux(PAPER_TASK, homegrid.make(), 20)
     _progress(f"paper: {learner} seed {seed}")
     if learner != "tabular":
         cfg: Any = DeepConfig(steps=steps, eval_interval=every, seed=seed,
