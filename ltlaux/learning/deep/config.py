@@ -77,6 +77,12 @@ class DeepConfig(RunConfig):
       :data:`HEAD_MODES`.
     - ``double``: Double DQN targets (the online network picks the action, the target
       network values it); ``False`` for the plain max.
+    - ``advantage``: advantage learning's ``alpha`` (Baird 1999; Bellemare et al. 2016,
+      "Increasing the action gap"; 0, the default: none): every target subtracts ``alpha *
+      (max_a Q_target(s, u, a) - Q_target(s, u, a_taken))``, which keeps the greedy
+      policy optimal and widens the gap between the best action and the others (where a
+      step's cost is only ``1 - gamma`` of the value, an action that changes nothing is
+      otherwise hard to tell from one that makes progress); in [0, 1).
     - ``device``: ``"auto"`` (CUDA where torch sees a GPU, else the CPU), ``"cpu"``,
       ``"cuda"``; the replay buffer stays in host memory, minibatches move to the device.
     - ``features``: how observations are read when no ``features=`` object is given to
@@ -119,6 +125,7 @@ class DeepConfig(RunConfig):
     relabel: str = "all"
     head: str = "embedding"
     double: bool = True
+    advantage: float = 0.0
     optimism: float = 0.0
     optimism_power: float = 2.0
     shaping: float = 0.0
@@ -139,6 +146,7 @@ class DeepConfig(RunConfig):
         check_real("max_grad_norm", self.max_grad_norm, lambda v: v > 0, "> 0")
         check_real("optimism", self.optimism, lambda v: v >= 0 and math.isfinite(v), "a finite number >= 0")
         check_real("optimism_power", self.optimism_power, lambda v: v > 0 and math.isfinite(v), "a finite number > 0")
+        check_real("advantage", self.advantage, lambda v: 0.0 <= v < 1.0, "in [0, 1)")
         check_real("shaping", self.shaping, lambda v: v >= 0 and math.isfinite(v), "a finite number >= 0")
         check_real("exploration_fraction", self.exploration_fraction, lambda v: 0.0 <= v <= 1.0, "in [0, 1]")
         if self.epsilon_decay_steps is not None:

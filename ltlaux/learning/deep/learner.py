@@ -166,7 +166,19 @@ class DeepLearner(Learner):
         done = torch.from_numpy(np.asarray(batch["done"], dtype=bool)).to(dev)
         r = torch.from_numpy(self._shaped(batch).astype(np.float32)).to(dev)
         with torch.no_grad():
-            return self._backup(r, done, self.target(x2, u2), lambda: self.online(x2, u2), self._bootstrap_bonus(batch))
+            y = self._backup(r, done, self.target(x2, u2), lambda: self.online(x2, u2), self._bootstrap_bonus(batch))
+            if self.config.advantage > 0:
+                u = torch.from_numpy(np.asarray(batch["state"], dtype=np.int64)).to(dev)
+                a = torch.from_numpy(np.asarray(batch["action"], dtype=np.int64)).to(dev)
+                y = y - self._gap(self.target(self._x(batch["obs"]), u), a)
+            return y
+
+    def _gap(self, q: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
+        """Advantage learning's correction ``alpha * (max_a q - q[action])`` over the last axis of
+        ``q`` (``action`` broadcast over the axes before it)."""
+        taken = q.gather(-1, action.reshape(action.shape + (1,) * (q.dim() - 1 - action.dim()) + (1,))
+                         .expand(q.shape[:-1] + (1,))).squeeze(-1)
+        return self.config.advantage * (q.max(dim=-1).values - taken)
 
     def _backup(self, r: torch.Tensor, done: torch.Tensor, q_target: torch.Tensor, q_online: Any,
                 bonus: torch.Tensor | None) -> torch.Tensor:
@@ -261,9 +273,13 @@ class DeepLearner(Learner):
         with torch.no_grad():
             x2 = self._x(batch["next_obs"])
             bonus = self._bootstrap_bonus(flat)
-            return self._backup(r, done, self.target.all_states(x2).gather(1, u2),     # (B, U, A): Q(s', u'(u), .)
-                                lambda: self.online.all_states(x2).gather(1, u2),
-                                None if bonus is None else bonus.view(size, width, -1))
+            y = self._backup(r, done, self.target.all_states(x2).gather(1, u2),     # (B, U, A): Q(s', u'(u), .)
+                             lambda: self.online.all_states(x2).gather(1, u2),
+                             None if bonus is None else bonus.view(size, width, -1))
+            if self.config.advantage > 0:
+                a = torch.from_numpy(np.asarray(batch["action"], dtype=np.int64)).to(dev)
+                y = y - self._gap(self.target.all_states(self._x(batch["obs"])), a)
+            return y
 
     def _update(self) -> None:
         cfg = self.config

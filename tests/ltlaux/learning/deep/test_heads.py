@@ -42,7 +42,7 @@ def test_every_state_has_its_own_block_of_outputs_and_no_embedding() -> None:
         QNetwork(4, 3, 2, hidden=(8,)).all_states(x)
 
 
-@pytest.mark.parametrize("fields", [{}, {"double": False}, {"shaping": 0.2}, {"optimism": 0.5}])
+@pytest.mark.parametrize("fields", [{}, {"double": False}, {"shaping": 0.2}, {"optimism": 0.5}, {"advantage": 0.6}])
 def test_the_every_state_targets_are_the_row_targets_of_every_slot_and_state(fields) -> None:
     t = heads(SMALL.replace(gamma=0.5, **fields), behaviour="round-robin")
     t.advance(120)
@@ -54,6 +54,7 @@ def test_the_every_state_targets_are_the_row_targets_of_every_slot_and_state(fie
     size, width = b["next_state"].shape
     assert width == learner.states.num_states and size == 32
     rows = {"obs": np.repeat(b["obs"], width, axis=0), "next_obs": np.repeat(b["next_obs"], width, axis=0),
+            "action": np.repeat(b["action"], width),
             "state": np.tile(np.arange(width), size), "next_state": b["next_state"].reshape(-1),
             "reward": b["reward"].reshape(-1), "done": b["done"].reshape(-1)}
     got = learner.targets_every_state(b).numpy()

@@ -193,6 +193,27 @@ def test_the_targets_mask_done_rows_and_bootstrap_from_the_target_network_at_the
     assert plain.targets(batch).numpy()[0] == pytest.approx(0.5 * most[0])
 
 
+def test_advantage_learning_subtracts_alpha_times_the_taken_actions_gap_under_the_target_network() -> None:
+    t = deep(tasks=("F cup", ["F pot"]), config=SMALL.replace(gamma=0.5))
+    learner = t.learner
+    with torch.no_grad():
+        for p in learner.target.parameters():
+            p.add_(0.05 * torch.randn(p.shape, generator=torch.Generator().manual_seed(2)))
+    batch = {"obs": np.array([1, 3, 4, 4]), "state": np.array([0, 1, 0, 0]), "action": np.array([0, 1, 2, 3]),
+             "next_obs": np.array([3, 3, 5, 2]), "next_state": np.array([0, 1, 0, 1]),
+             "reward": np.array([0.0, 1.0, 0.5, 0.0]), "done": np.array([False, True, False, False])}
+    plain = learner.targets(batch).numpy()
+    gapped = copy.copy(learner)
+    gapped.config = learner.config.replace(advantage=0.75)
+    with torch.no_grad():
+        q = learner.target(learner._x(batch["obs"]), torch.tensor(batch["state"])).numpy()
+    gap = q.max(axis=1) - q[np.arange(4), batch["action"]]
+    assert (gap > 0).sum() >= 2                            # some rows took a non-greedy action
+    assert np.allclose(gapped.targets(batch).numpy(), plain - 0.75 * gap, atol=1e-6)
+    with pytest.raises(ConfigError, match=r"expected advantage in \[0, 1\), got 1.0"):
+        DeepConfig(advantage=1.0)
+
+
 def test_polyak_averaging_moves_the_target_by_tau_and_hard_copies_wait_for_target_update() -> None:
     t = deep(config=SMALL.replace(tau=0.25))
     learner = t.learner
