@@ -19,6 +19,11 @@
   (a small integer vector the tables can index), and ``info["propositions"]`` the same
   propositions read from the env's own state (so the default labeller reads them):
   ``--wrapper ltlaux.envs.minigrid:MinigridState``.
+- :class:`CategoricalImage` is a wrapper for the deep learner: the image's values are
+  unchanged, but its space becomes a ``MultiDiscrete`` of Minigrid's code sizes (11
+  objects, 6 colours, 3 states per cell), so that the network reads every cell's object,
+  colour and state one-hot (:class:`~ltlaux.learning.deep.features.MultiOneHot`, an MLP)
+  instead of as three numbers through a CNN: ``--wrapper ltlaux.envs.minigrid:CategoricalImage``.
 
 >>> import numpy as np
 >>> view = np.zeros((7, 7, 3), dtype=np.uint8); view[:, :, 0] = 1            # empty cells
@@ -34,11 +39,12 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["MinigridState", "minigrid_labeller"]
+__all__ = ["CategoricalImage", "MinigridState", "minigrid_labeller"]
 
 # Minigrid's encoding (minigrid.core.constants), copied so that labelling needs no import
 _OBJECTS = ("unseen", "empty", "wall", "floor", "door", "key", "ball", "box", "goal", "lava", "agent")
 _COLOURS = ("red", "green", "blue", "purple", "yellow", "grey")
+_STATES = ("open", "closed", "locked")
 _CARRIABLE = {"key", "ball", "box"}
 _DOOR, _OPEN = _OBJECTS.index("door"), 0
 
@@ -168,3 +174,55 @@ class MinigridState:
                 return obs, reward, terminated, truncated, {**info, "propositions": tuple(sorted(props))}
 
         return _MinigridState(env)
+
+
+#: The number of codes of each channel of a Minigrid image cell: object, colour, state
+CODE_SIZES: tuple[int, int, int] = (len(_OBJECTS), len(_COLOURS), len(_STATES))
+
+
+class CategoricalImage:
+    """A wrapper for the deep learner: Minigrid's image, its values unchanged, declared a
+    ``MultiDiscrete`` of :data:`CODE_SIZES` per cell (in a ``Dict`` observation, the
+    ``image`` entry; or the observation itself, after ``ImgObsWrapper``), so that the
+    learner's default features read every code one-hot
+    (:class:`~ltlaux.learning.deep.features.MultiOneHot`, an MLP) rather than as numbers
+    through a CNN. :func:`minigrid_labeller` reads the same values as before. A code outside
+    its size (an env of another encoding) is an error at the step that gives it.
+
+    >>> from ltlaux.envs.loading import make_env
+    >>> env = CategoricalImage(make_env("minigrid:MiniGrid-DoorKey-5x5-v0"))
+    >>> space = env.observation_space["image"]; obs, _ = env.reset(seed=0)
+    >>> type(space).__name__, space.nvec[0, 0].tolist(), space.contains(obs["image"])
+    ('MultiDiscrete', [11, 6, 3], True)
+    """
+
+    def __new__(cls, env: Any) -> Any:
+        import gymnasium as gym
+
+        from ltlaux.errors import ConfigError
+
+        space = env.observation_space
+        entry = "image" if isinstance(space, gym.spaces.Dict) else None
+        image = space[entry] if entry else space
+        if not isinstance(image, gym.spaces.Box) or len(image.shape) != 3 or image.shape[2] != len(CODE_SIZES):
+            raise ConfigError(f"expected a Minigrid image observation (a Box of shape (width, height, 3), or a Dict "
+                              f"with an 'image' entry), got {space}")
+        coded = gym.spaces.MultiDiscrete(np.broadcast_to(np.array(CODE_SIZES), image.shape).copy())
+
+        class _CategoricalImage(gym.ObservationWrapper):
+            __doc__ = cls.__doc__
+
+            def __init__(self, env: Any) -> None:
+                super().__init__(env)
+                self.observation_space = gym.spaces.Dict({**space.spaces, entry: coded}) if entry else coded
+
+            def observation(self, obs: Any) -> Any:
+                view = np.asarray(obs[entry] if entry else obs)
+                bad = view >= coded.nvec
+                if bad.any():
+                    x, y, c = (int(v) for v in np.argwhere(bad)[0])
+                    raise ConfigError(f"expected Minigrid codes below {CODE_SIZES} (object, colour, state), got "
+                                      f"{int(view[x, y, c])} in channel {c} at cell ({x}, {y}) of the image")
+                return {**obs, entry: view} if entry else view
+
+        return _CategoricalImage(env)
