@@ -139,7 +139,7 @@ _CONFIG_FLAGS: dict[str, Any] = {
     "features": None, "num_envs": None, "vector": None, "device": None, "batch_size": None, "train_every": None,
     "gradient_steps": None, "hidden": None, "lr": None, "buffer_size": None, "learning_starts": None,
     "epsilon_decay_steps": None, "optimism": None, "optimism_power": None, "shaping": None,
-    "head": None,
+    "head": None, "advantage": None, "double": None,
 }
 
 

@@ -141,6 +141,11 @@ def add_deep_arguments(p: argparse.ArgumentParser) -> None:
     g.add_argument("--optimism-power", type=float, default=None, metavar="M", help="the optimistic term's power (default 2)")
     g.add_argument("--shaping", type=float, default=None, metavar="S",
                    help="potential-based shaping on the automaton, -S per transition left to acceptance (default 0)")
+    g.add_argument("--advantage", type=float, default=None, metavar="ALPHA",
+                   help="advantage learning: every target subtracts ALPHA times the taken action's gap under the "
+                        "target network, widening the action gap (default 0: none; in [0, 1))")
+    g.add_argument("--double", action=argparse.BooleanOptionalAction, default=None,
+                   help="Double DQN targets (default on); --no-double: the target network's max")
     g.add_argument("--head", choices=HEAD_MODES, default=None,
                    help="how the automaton state enters the network: embedding (default) or state (one output head "
                         "per automaton state; every sampled transition trains every state)")
@@ -149,7 +154,7 @@ def add_deep_arguments(p: argparse.ArgumentParser) -> None:
 #: The deep learner's flags, as DeepConfig fields.
 DEEP_ONLY = ("features", "num_envs", "vector", "device", "batch_size", "train_every", "gradient_steps", "hidden", "lr",
              "buffer_size", "learning_starts", "epsilon_decay_steps", "optimism", "optimism_power",
-             "shaping", "head")
+             "shaping", "head", "advantage", "double")
 
 
 def _widths(text: str) -> tuple[int, ...]:

@@ -70,14 +70,15 @@ def test_the_deep_flags_reach_the_config_and_are_refused_with_the_tabular_learne
     assert main(["train", "F fridge", "--steps", "200", "--checkpoint", str(ckpt), "--num-envs", "2", "--hidden", "32,16",
                  "--batch-size", "8", "--train-every", "2", "--gradient-steps", "2", "--lr", "0.002",
                  "--learning-starts", "50", "--device", "cpu", "--features", "flat", "--optimism", "0.5",
-                 "--optimism-power", "1", "--shaping", "0.1", "--head", "state", "--json", *ARGS]) == 0
+                 "--optimism-power", "1", "--shaping", "0.1", "--head", "state", "--advantage", "0.5", "--no-double",
+                 "--json", *ARGS]) == 0
     config = json.loads(capsys.readouterr().out)["config"]
     assert {k: config[k] for k in ("num_envs", "hidden", "batch_size", "train_every", "gradient_steps", "lr",
                                    "learning_starts", "device", "features", "optimism", "optimism_power",
-                                   "shaping", "head")} == \
+                                   "shaping", "head", "advantage", "double")} == \
         {"num_envs": 2, "hidden": [32, 16], "batch_size": 8, "train_every": 2, "gradient_steps": 2, "lr": 0.002,
          "learning_starts": 50, "device": "cpu", "features": "flat", "optimism": 0.5, "optimism_power": 1.0,
-         "shaping": 0.1, "head": "state"}
+         "shaping": 0.1, "head": "state", "advantage": 0.5, "double": False}
     assert main(["train", "F fridge", "--num-envs", "2", "--no-progress"]) == 2
     assert capsys.readouterr().err.strip() == ("ltlaux train: error: expected --learner deep with --num-envs (a deep "
                                                "learner option), got the tabular learner")
