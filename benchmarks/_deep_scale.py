@@ -51,13 +51,17 @@ OBJECTS_ROOM = "ltlaux.envs.minigrid_rooms:ObjectsRoom-v0"
 OBJECTS_TARGET = "F(red_ball & F(blue_key & F green_box))"
 
 
-def doorkey_env(image_only: bool = True, env_id: str = DOORKEY) -> Any:
-    """DoorKey-5x5 (or ``env_id``), a new layout every reset; its image alone (``ImgObsWrapper``) or Minigrid's Dict."""
+def doorkey_env(image_only: bool = True, env_id: str = DOORKEY, categorical: bool = False) -> Any:
+    """DoorKey-5x5 (or ``env_id``), a new layout every reset; its image alone (``ImgObsWrapper``) or Minigrid's Dict;
+    ``categorical``: the image declared categorical first (``CategoricalImage``: read one-hot by an MLP, not a CNN)."""
     from minigrid.wrappers import ImgObsWrapper
 
     from ltlaux.envs.loading import make_env
+    from ltlaux.envs.minigrid import CategoricalImage
 
     env = make_env(env_id)
+    if categorical:
+        env = CategoricalImage(env)
     return ImgObsWrapper(env) if image_only else env
 
 
@@ -165,9 +169,10 @@ def _stretches(train: Callable[[int], None], evaluate: Callable[[], float], budg
 def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int, num_envs: int = 1,
                vector: str = "sync", image_only: bool = True, env_id: str = DOORKEY, horizon: int | None = None,
                every_task: bool = False, timed_after: int | None = None,
-               fields: dict[str, Any] | None = None) -> dict[str, Any]:
+               fields: dict[str, Any] | None = None, categorical: bool = False) -> dict[str, Any]:
     """ltlaux's deep learner on DoorKey images, target and auxiliary tasks (see the module docstring);
-    ``fields``: DeepConfig fields over :data:`SETTINGS` (and over ``double=False``)."""
+    ``fields``: DeepConfig fields over :data:`SETTINGS` (and over ``double=False``); ``categorical``:
+    :func:`doorkey_env`'s, for training and evaluation alike."""
     import torch
 
     from ltlaux.envs.minigrid import minigrid_labeller
@@ -178,7 +183,7 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
     settings = {**SETTINGS, "horizon": horizon or SETTINGS["horizon"], "double": False, **(fields or {})}
     cfg = DeepConfig(steps=budget, eval_interval=10**9, seed=seed, num_envs=num_envs, vector=vector,
                      chunk_steps=max(num_envs, 1000 // num_envs * num_envs), eval_episodes=1, **settings)
-    trainer = Trainer.create(doorkey_env(image_only, env_id), target, aux, labeller=minigrid_labeller, config=cfg)
+    trainer = Trainer.create(doorkey_env(image_only, env_id, categorical), target, aux, labeller=minigrid_labeller, config=cfg)
     policy = None
 
     def train(n: int) -> None:
@@ -189,7 +194,7 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
         import ltlaux
 
         policy = trainer.result().policy(0)
-        result = ltlaux.evaluate(doorkey_env(image_only, env_id), policy, episodes=HELD_OUT_LAYOUTS, seed=HELD_OUT_SEED,
+        result = ltlaux.evaluate(doorkey_env(image_only, env_id, categorical), policy, episodes=HELD_OUT_LAYOUTS, seed=HELD_OUT_SEED,
                                  labeller=minigrid_labeller, horizon=settings["horizon"])
         return float(result.success_rate)
 
@@ -199,11 +204,11 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
 
         run = trainer.result()
         out["held_out_per_task"] = [
-            float(ltlaux.evaluate(doorkey_env(image_only, env_id), run.policy(k), episodes=HELD_OUT_LAYOUTS,
+            float(ltlaux.evaluate(doorkey_env(image_only, env_id, categorical), run.policy(k), episodes=HELD_OUT_LAYOUTS,
                                   seed=HELD_OUT_SEED, labeller=minigrid_labeller, horizon=settings["horizon"]).success_rate)
             for k in range(len(run.tasks))]
     out.update(learner="ltlaux", tasks=1 + len(aux), automaton_states=int(trainer.bank.num_states), fields=fields or {},
-               updates=int(trainer.learner.updates), num_envs=num_envs, vector=vector)
+               updates=int(trainer.learner.updates), num_envs=num_envs, vector=vector, categorical=categorical)
     if getattr(trainer.stepper, "close", None):
         trainer.stepper.close()
     return out

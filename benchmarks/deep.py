@@ -42,7 +42,11 @@ tasks: env steps/s and the wall time to the target learned (held-out success >= 
 Part 4b (``objects``) -- several objects and colours: ``ltlaux.envs.minigrid_rooms:ObjectsRoom-v0``
 (a red ball, a blue key, a green box, a purple ball, a yellow key, placed anew every reset),
 the target ``F(red_ball & F(blue_key & F green_box))`` and 20 generated auxiliary tasks,
-which swap objects; held-out success of every task at the end (seed 0).
+which swap objects: ``--objects-seeds`` runs in ``--jobs`` processes, held-out target
+success every ``--objects-every`` steps, every task's at the end (the run stops at the
+first evaluation >= 0.9); ``--objects-categorical`` reads the image through
+``ltlaux.envs.minigrid.CategoricalImage`` (one-hot codes, an MLP) instead of the CNN,
+``--objects-fields`` sets DeepConfig fields; ``--objects-figure`` draws the curves.
 
 Part 5b (``speed``) -- the same three learners' steps/s alone: ``--speed-steps`` learning
 steps after 2,000 of warm-up, no evaluation, the three interleaved ``--speed-repeats``
@@ -340,6 +344,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--objects-steps", type=int, default=60_000)
     parser.add_argument("--objects-fields", default=None, metavar="KEY=VALUE[,KEY=VALUE]",
                         help="part 4b's DeepConfig fields over part 5's settings, e.g. double=true,head=state")
+    parser.add_argument("--objects-seeds", type=int, default=1)
+    parser.add_argument("--objects-aux", type=int, default=20, help="part 4b's generated auxiliary tasks")
+    parser.add_argument("--objects-every", type=int, default=20_000)
+    parser.add_argument("--objects-categorical", action="store_true",
+                        help="part 4b reads the image one-hot (CategoricalImage, an MLP) instead of through the CNN")
+    parser.add_argument("--objects-figure", default="", help="part 4b's figure path (default: none)")
     parser.add_argument("--speed-steps", type=int, default=10_000)
     parser.add_argument("--speed-repeats", type=int, default=2)
     parser.add_argument("--paper-seeds", type=int, default=3)
@@ -370,7 +380,7 @@ def main(argv: list[str] | None = None) -> int:
         args.throughput_steps, args.updates, args.repeats = 1_000, 50, 1
         args.doorkey_seeds, args.doorkey_steps, args.doorkey_every, args.peer_steps = 1, 2_000, 1_000, 2_000
         args.vector_steps, args.paper_seeds, args.paper_steps, args.paper_every = 800, 1, 4_000, 2_000
-        args.objects_steps, args.speed_steps, args.speed_repeats = 2_000, 1_000, 1
+        args.objects_steps, args.objects_every, args.speed_steps, args.speed_repeats = 2_000, 1_000, 1_000, 1
     parts = set(args.parts.split(","))
     os.environ.setdefault("OMP_NUM_THREADS", "1")
     result: dict[str, Any] = {"machine": platform.machine(), "python": platform.python_version(),
@@ -450,11 +460,19 @@ def scale_parts(parts: set[str], args: argparse.Namespace, result: dict[str, Any
         result["speed"] = D.speed(tasks, args.speed_steps, 2_000, args.speed_repeats)
     if "objects" in parts:
         _progress("objects: ltlaux on ObjectsRoom")
-        room_tasks = D.doorkey_tasks(20, env_id=D.OBJECTS_ROOM, target_text=D.OBJECTS_TARGET)
+        room_tasks = D.doorkey_tasks(args.objects_aux, env_id=D.OBJECTS_ROOM, target_text=D.OBJECTS_TARGET)
         result["objects_tasks"] = [room_tasks[0], *room_tasks[1]]
-        result["objects"] = D.run_ltlaux(room_tasks, 0, args.objects_steps, args.doorkey_every, env_id=D.OBJECTS_ROOM,
-                                         horizon=100, every_task=True, fields=_fields(args.objects_fields or "")) \
-            | {"seed": 0}
+        from joblib import Parallel, delayed
+
+        fields = _fields(args.objects_fields or "")
+        runs = Parallel(n_jobs=args.jobs)(
+            delayed(D.run_ltlaux)(room_tasks, seed, args.objects_steps, args.objects_every, env_id=D.OBJECTS_ROOM,
+                                  horizon=100, every_task=True, fields=fields, categorical=args.objects_categorical)
+            for seed in range(args.objects_seeds))
+        result["objects"] = [r | {"seed": seed} for seed, r in enumerate(runs)]
+        if args.objects_figure:
+            objects_figure(result["objects"], args.objects_figure, room_tasks[0], len(room_tasks[1]))
+            result["objects_figure"] = args.objects_figure
     if "vector" in parts:
         rows = []
         for learn in (False, True):
@@ -509,6 +527,29 @@ def doorkey_figure(runs: list[dict[str, Any]], path: str) -> None:
     ax.set_ylabel("greedy target success\n(20 held-out layouts)")
     ax.set_ylim(-0.05, 1.05)
     ax.set_title("DoorKey-5x5 from images: F(key & F(door & F goal)) + 20 aux tasks", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def objects_figure(runs: list[dict[str, Any]], path: str, target: str, n_aux: int) -> None:
+    """Part 4b: held-out greedy target success vs steps, one line per seed."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, ax = plt.subplots(figsize=(6, 3.4))
+    for r in runs:
+        steps, rate = zip(*r["curve"])
+        ax.plot(steps, rate, marker="o", label=f"seed {r['seed']}")
+    ax.axhline(0.9, color="grey", ls=":", lw=1)
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("greedy target success\n(20 held-out layouts)")
+    ax.set_ylim(-0.05, 1.05)
+    codes = "one-hot codes" if runs and runs[0].get("categorical") else "CNN"
+    ax.set_title(f"ObjectsRoom ({codes}): {target} + {n_aux} aux tasks", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
@@ -684,13 +725,16 @@ def _print(result: dict[str, Any], args: argparse.Namespace) -> None:
             print(f"ltlaux / SB3: {med['ltlaux'] / med['sb3-dqn']:.2f}x" +
                   (f"; ltlaux / pycrm: {med['ltlaux'] / med['pycrm']:.2f}x" if "pycrm" in med else ""))
     if "objects" in result:
-        r = result["objects"]
-        per = r.get("held_out_per_task", [])
+        runs = result["objects"] if isinstance(result["objects"], list) else [result["objects"]]   # older files: one run
         print(f"\nObjectsRoom-v0 (5 objects, random places every reset), {result['objects_tasks'][0]} + "
-              f"{len(result['objects_tasks']) - 1} generated tasks, seed 0: target held-out success "
-              f"{r['curve'][-1][1]:.2f} (learned at {_fmt(r['learned_at_step'])}); auxiliary tasks held-out success: "
-              f"median {statistics.median(per[1:]) if len(per) > 1 else float('nan'):.2f}, "
-              f">= 0.9 for {sum(p >= 0.9 for p in per[1:])} of {len(per) - 1}")
+              f"{len(result['objects_tasks']) - 1} generated tasks")
+        for r in runs:
+            per = r.get("held_out_per_task", [])
+            print(f"seed {r.get('seed', 0)}{' (one-hot codes)' if r.get('categorical') else ''}: target held-out "
+                  f"success {r['curve'][-1][1]:.2f} (learned at {_fmt(r['learned_at_step'])}, {r['seconds']:.0f} s); "
+                  f"auxiliary tasks held-out success: median "
+                  f"{statistics.median(per[1:]) if len(per) > 1 else float('nan'):.2f}, "
+                  f">= 0.9 for {sum(p >= 0.9 for p in per[1:])} of {len(per) - 1}")
     if "vector" in result:
         print("\nnum_envs on this machine (DoorKey images, 21 tasks): env steps/s")
         print(f"{'num_envs':>8} {'vector':>6} {'collecting':>10} {'learning':>9}")

@@ -51,7 +51,9 @@ def test_the_scale_parts_tables_print_from_saved_json(tmp_path, capsys) -> None:
              "peers": [run, run | {"learner": "sb3-dqn", "steps_per_second": 40.0, "learned_at_step": None,
                                    "seconds_to_learned": None}, {"learner": "pycrm", "error": "ImportError: x"}],
              "speed": [{"learner": "ltlaux", "steps_per_second": 60.0}, {"learner": "sb3-dqn", "steps_per_second": 30.0}],
-             "objects_tasks": ["F a", "F b"], "objects": run | {"held_out_per_task": [0.95, 0.5]},
+             "objects_tasks": ["F a", "F b"],
+             "objects": [run | {"held_out_per_task": [0.95, 0.5], "categorical": True},
+                         run | {"seed": 1, "held_out_per_task": [0.5, 0.95], "learned_at_step": None}],
              "vector": [{"num_envs": 1, "vector": "-", "learning": False, "steps_per_second": 10.0},
                         {"num_envs": 2, "vector": "sync", "learning": True, "steps_per_second": 12.0}],
              "paper": {"task": "F a", "steps": 100, "every": 50, "rows": [
@@ -64,6 +66,25 @@ def test_the_scale_parts_tables_print_from_saved_json(tmp_path, capsys) -> None:
     out = capsys.readouterr().out
     assert "ltlaux / SB3: 2.00x" in out and "pycrm      ImportError: x" in out
     assert "learned at 100" in out and "2 of 8" in out and "ltlaux / SB3 steps/s: 1.25x" in out
+    assert ("seed 0 (one-hot codes): target held-out success 0.95 (learned at 100, 2 s); auxiliary tasks held-out "
+            "success: median 0.50, >= 0.9 for 0 of 1") in out
+    assert "seed 1: target held-out success 0.95 (learned at -, 2 s); auxiliary tasks held-out success: median 0.95, " \
+           ">= 0.9 for 1 of 1" in out
+
+
+def test_the_objects_part_runs_its_seeds_with_the_codes_one_hot_and_the_fields_given(tmp_path, capsys) -> None:
+    module = _module()
+    figure = tmp_path / "objects.png"
+    assert module.main(["--parts", "objects", "--json", "--objects-steps", "1200", "--objects-every", "600",
+                        "--objects-seeds", "2", "--objects-aux", "2", "--objects-categorical", "--objects-fields", "head=state,gamma=0.9",
+                        "--objects-figure", str(figure), "--jobs", "1"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    runs = out["objects"]
+    assert [r["seed"] for r in runs] == [0, 1] and all(r["categorical"] for r in runs)
+    assert all(r["fields"] == {"head": "state", "gamma": 0.9} for r in runs)
+    assert all([s for s, _ in r["curve"]] == [600, 1200] for r in runs)
+    assert all(len(r["held_out_per_task"]) == len(out["objects_tasks"]) == 3 for r in runs)
+    assert figure.stat().st_size > 10_000 and out["objects_figure"] == str(figure)
 
 
 def test_the_paper_part_adds_a_row_per_variant_with_its_fields(tmp_path, capsys) -> None:
