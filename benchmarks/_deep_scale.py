@@ -137,10 +137,11 @@ def _rm_callbacks(task: str) -> tuple[Any, Any, Any]:
 
 
 def _stretches(train: Callable[[int], None], evaluate: Callable[[], float], budget: int, every: int,
-               timed_after: int | None = None) -> dict[str, Any]:
+               timed_after: int | None = None, progress: str | None = None) -> dict[str, Any]:
     """Train in stretches of ``every`` steps, evaluate between (untimed), stop at >= 0.9 or the
     budget; with ``timed_after``: ``timed_after`` steps untimed, then ``budget - timed_after``
-    timed, no evaluation (:func:`speed`)."""
+    timed, no evaluation (:func:`speed`); ``progress``: a line on stderr after each evaluation,
+    starting with it."""
     if timed_after is not None:
         train(timed_after)
         began = time.perf_counter()
@@ -158,6 +159,11 @@ def _stretches(train: Callable[[int], None], evaluate: Callable[[], float], budg
         steps += n
         rate = evaluate()
         curve.append((steps, rate))
+        if progress:
+            import sys
+
+            print(f"{progress}: step {steps:,}, held-out target success {rate:.2f}, {seconds:.0f} s training",
+                  file=sys.stderr, flush=True)
         if rate >= 0.9:
             reached = (steps, seconds)
             break
@@ -169,7 +175,8 @@ def _stretches(train: Callable[[int], None], evaluate: Callable[[], float], budg
 def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int, num_envs: int = 1,
                vector: str = "sync", image_only: bool = True, env_id: str = DOORKEY, horizon: int | None = None,
                every_task: bool = False, timed_after: int | None = None,
-               fields: dict[str, Any] | None = None, categorical: bool = False) -> dict[str, Any]:
+               fields: dict[str, Any] | None = None, categorical: bool = False,
+               progress: str | None = None) -> dict[str, Any]:
     """ltlaux's deep learner on DoorKey images, target and auxiliary tasks (see the module docstring);
     ``fields``: DeepConfig fields over :data:`SETTINGS` (and over ``double=False``); ``categorical``:
     :func:`doorkey_env`'s, for training and evaluation alike."""
@@ -198,7 +205,7 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
                                  labeller=minigrid_labeller, horizon=settings["horizon"])
         return float(result.success_rate)
 
-    out = _stretches(train, evaluate, budget, every, timed_after)
+    out = _stretches(train, evaluate, budget, every, timed_after, progress)
     if every_task:           # every task's held-out success at the end (the auxiliary tasks too)
         import ltlaux
 

@@ -467,7 +467,8 @@ def scale_parts(parts: set[str], args: argparse.Namespace, result: dict[str, Any
         fields = _fields(args.objects_fields or "")
         runs = Parallel(n_jobs=args.jobs)(
             delayed(D.run_ltlaux)(room_tasks, seed, args.objects_steps, args.objects_every, env_id=D.OBJECTS_ROOM,
-                                  horizon=100, every_task=True, fields=fields, categorical=args.objects_categorical)
+                                  horizon=100, every_task=True, fields=fields, categorical=args.objects_categorical,
+                                  progress=f"objects seed {seed}")
             for seed in range(args.objects_seeds))
         result["objects"] = [r | {"seed": seed} for seed, r in enumerate(runs)]
         if args.objects_figure:

@@ -78,8 +78,10 @@ def test_the_objects_part_runs_its_seeds_with_the_codes_one_hot_and_the_fields_g
     assert module.main(["--parts", "objects", "--json", "--objects-steps", "1200", "--objects-every", "600",
                         "--objects-seeds", "2", "--objects-aux", "2", "--objects-categorical", "--objects-fields", "head=state,gamma=0.9",
                         "--objects-figure", str(figure), "--jobs", "1"]) == 0
-    out = json.loads(capsys.readouterr().out)
+    captured = capsys.readouterr()
+    out = json.loads(captured.out)
     runs = out["objects"]
+    assert "objects seed 1: step 1,200, held-out target success " in captured.err
     assert [r["seed"] for r in runs] == [0, 1] and all(r["categorical"] for r in runs)
     assert all(r["fields"] == {"head": "state", "gamma": 0.9} for r in runs)
     assert all([s for s, _ in r["curve"]] == [600, 1200] for r in runs)
