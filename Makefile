@@ -25,8 +25,9 @@ $(STAMP): pyproject.toml
 
 install: $(STAMP)
 
+# two workers (pytest-xdist): this machine has 2 cores; --dist worksteal evens out the long tests
 test: $(STAMP)
-	$(PY) -m pytest -q --nbmake tests automata homegrid ltlaux notebooks
+	$(PY) -m pytest -q -n 2 --dist worksteal --nbmake tests automata homegrid ltlaux notebooks
 
 test-fast: $(STAMP)
 	$(PY) -m pytest -q -m "not slow" tests automata homegrid ltlaux

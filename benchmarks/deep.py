@@ -550,7 +550,7 @@ def objects_figure(runs: list[dict[str, Any]], path: str, target: str, n_aux: in
     ax.set_ylabel("greedy target success\n(20 held-out layouts)")
     ax.set_ylim(-0.05, 1.05)
     codes = "one-hot codes" if runs and runs[0].get("categorical") else "CNN"
-    ax.set_title(f"ObjectsRoom ({codes}): {target} + {n_aux} aux tasks", fontsize=9)
+    ax.set_title(f"ObjectsRoom-v0 ({codes}, new layout every reset)\n{target} + {n_aux} aux tasks", fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
