@@ -514,28 +514,16 @@ def vector_row(D: Any, tasks: tuple[str, list[str]], n: int, mode: str, learn: b
 
 def doorkey_figure(runs: list[dict[str, Any]], path: str) -> None:
     """Held-out greedy target success vs steps, one line per seed."""
-    import matplotlib
-
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    fig, ax = plt.subplots(figsize=(6, 3.4))
-    for r in runs:
-        steps, rate = zip(*r["curve"])
-        ax.plot(steps, rate, marker="o", label=f"seed {r['seed']}")
-    ax.axhline(0.9, color="grey", ls=":", lw=1)
-    ax.set_xlabel("environment steps")
-    ax.set_ylabel("greedy target success\n(20 held-out layouts)")
-    ax.set_ylim(-0.05, 1.05)
-    ax.set_title("DoorKey-5x5 from images: F(key & F(door & F goal)) + 20 aux tasks", fontsize=9)
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+    _success_figure(runs, path, "DoorKey-5x5 from images: F(key & F(door & F goal)) + 20 aux tasks")
 
 
 def objects_figure(runs: list[dict[str, Any]], path: str, target: str, n_aux: int) -> None:
     """Part 4b: held-out greedy target success vs steps, one line per seed."""
+    codes = "one-hot codes" if runs and runs[0].get("categorical") else "CNN"
+    _success_figure(runs, path, f"ObjectsRoom-v0 ({codes}, new layout every reset)\n{target} + {n_aux} aux tasks")
+
+
+def _success_figure(runs: list[dict[str, Any]], path: str, title: str) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -549,8 +537,7 @@ def objects_figure(runs: list[dict[str, Any]], path: str, target: str, n_aux: in
     ax.set_xlabel("environment steps")
     ax.set_ylabel("greedy target success\n(20 held-out layouts)")
     ax.set_ylim(-0.05, 1.05)
-    codes = "one-hot codes" if runs and runs[0].get("categorical") else "CNN"
-    ax.set_title(f"ObjectsRoom-v0 ({codes}, new layout every reset)\n{target} + {n_aux} aux tasks", fontsize=9)
+    ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
