@@ -190,7 +190,10 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
     settings = {**SETTINGS, "horizon": horizon or SETTINGS["horizon"], "double": False, **(fields or {})}
     cfg = DeepConfig(steps=budget, eval_interval=10**9, seed=seed, num_envs=num_envs, vector=vector,
                      chunk_steps=max(num_envs, 1000 // num_envs * num_envs), eval_episodes=1, **settings)
-    trainer = Trainer.create(doorkey_env(image_only, env_id, categorical), target, aux, labeller=minigrid_labeller, config=cfg)
+    def make() -> Any:
+        return doorkey_env(image_only, env_id, categorical)
+
+    trainer = Trainer.create(make(), target, aux, labeller=minigrid_labeller, config=cfg)
     policy = None
 
     def train(n: int) -> None:
@@ -201,7 +204,7 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
         import ltlaux
 
         policy = trainer.result().policy(0)
-        result = ltlaux.evaluate(doorkey_env(image_only, env_id, categorical), policy, episodes=HELD_OUT_LAYOUTS, seed=HELD_OUT_SEED,
+        result = ltlaux.evaluate(make(), policy, episodes=HELD_OUT_LAYOUTS, seed=HELD_OUT_SEED,
                                  labeller=minigrid_labeller, horizon=settings["horizon"])
         return float(result.success_rate)
 
@@ -211,7 +214,7 @@ def run_ltlaux(tasks: tuple[str, list[str]], seed: int, budget: int, every: int,
 
         run = trainer.result()
         out["held_out_per_task"] = [
-            float(ltlaux.evaluate(doorkey_env(image_only, env_id, categorical), run.policy(k), episodes=HELD_OUT_LAYOUTS,
+            float(ltlaux.evaluate(make(), run.policy(k), episodes=HELD_OUT_LAYOUTS,
                                   seed=HELD_OUT_SEED, labeller=minigrid_labeller, horizon=settings["horizon"]).success_rate)
             for k in range(len(run.tasks))]
     out.update(learner="ltlaux", tasks=1 + len(aux), automaton_states=int(trainer.bank.num_states), fields=fields or {},

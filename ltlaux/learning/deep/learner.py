@@ -176,8 +176,8 @@ class DeepLearner(Learner):
     def _gap(self, q: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
         """Advantage learning's correction ``alpha * (max_a q - q[action])`` over the last axis of
         ``q`` (``action`` broadcast over the axes before it)."""
-        taken = q.gather(-1, action.reshape(action.shape + (1,) * (q.dim() - 1 - action.dim()) + (1,))
-                         .expand(q.shape[:-1] + (1,))).squeeze(-1)
+        index = action.reshape(action.shape + (1,) * (q.dim() - action.dim())).expand(*q.shape[:-1], 1)
+        taken = q.gather(-1, index).squeeze(-1)
         return self.config.advantage * (q.max(dim=-1).values - taken)
 
     def _backup(self, r: torch.Tensor, done: torch.Tensor, q_target: torch.Tensor, q_online: Any,
