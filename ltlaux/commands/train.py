@@ -186,12 +186,17 @@ def deep_options(args: argparse.Namespace) -> dict[str, Any]:
     Traceback (most recent call last):
     ...
     ltlaux.errors.ConfigError: expected --learner deep with --num-envs (a deep learner option), got the tabular learner
+    >>> deep_options(argparse.Namespace(learner=None, double=False))
+    Traceback (most recent call last):
+    ...
+    ltlaux.errors.ConfigError: expected --learner deep with --no-double (a deep learner option), got the tabular learner
     """
     from ltlaux.errors import ConfigError
 
     given = {n: getattr(args, n) for n in DEEP_ONLY if getattr(args, n, None) is not None}
     if given and getattr(args, "learner", None) != "deep":
-        first = next(iter(given)).replace("_", "-")
+        name, value = next(iter(given.items()))
+        first = ("no-" if value is False else "") + name.replace("_", "-")      # a BooleanOptionalAction's off form
         raise ConfigError(f"expected --learner deep with --{first} (a deep learner option), got the tabular learner")
     if "device" in given:                     # before any exploration or generation: a missing GPU fails now
         from ltlaux.learning.deep.config import DeepConfig

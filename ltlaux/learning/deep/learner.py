@@ -257,10 +257,11 @@ class DeepLearner(Learner):
             return q
         return q + torch.from_numpy(self.counts.bonus(packed, ub).astype(np.float32)).to(q.device)
 
-    def targets_every_state(self, batch: dict[str, np.ndarray]) -> torch.Tensor:
+    def targets_every_state(self, batch: dict[str, np.ndarray], x: torch.Tensor | None = None) -> torch.Tensor:
         """The regression targets ``(B, U)`` of a :meth:`ReplayBuffer.sample_every_state`
         batch for the per-state heads: :meth:`targets` of every (slot, state) row, from one
-        forward pass of each network over the slots' next observations."""
+        forward pass of each network over the slots' next observations (``x``: the batch's
+        observations already packed, which advantage learning reads; packed here if not given)."""
         n, dev = self.states.num_states, self.device
         nxt = np.asarray(batch["next_state"])
         size, width = nxt.shape
@@ -278,7 +279,7 @@ class DeepLearner(Learner):
                              None if bonus is None else bonus.view(size, width, -1))
             if self.config.advantage > 0:
                 a = torch.from_numpy(np.asarray(batch["action"], dtype=np.int64)).to(dev)
-                y = y - self._gap(self.target.all_states(self._x(batch["obs"])), a)
+                y = y - self._gap(self.target.all_states(self._x(batch["obs"]) if x is None else x), a)
             return y
 
     def _update(self) -> None:
@@ -297,10 +298,11 @@ class DeepLearner(Learner):
         """One update of the per-state heads: every sampled transition trains every state."""
         cfg = self.config
         b = self.buffer.sample_every_state(self.rng, cfg.batch_size, self.states)
-        y = self.targets_every_state(b)
+        x = self._x(b["obs"])
+        y = self.targets_every_state(b, x)
         dev = self.device
         a = torch.from_numpy(b["action"]).to(dev)[:, None, None].expand(-1, y.shape[1], 1)
-        q = self.online.all_states(self._x(b["obs"])).gather(2, a).squeeze(2)
+        q = self.online.all_states(x).gather(2, a).squeeze(2)
         self._step(F.huber_loss(q, y, delta=cfg.huber_delta))
 
     def _step(self, loss: torch.Tensor) -> None:
