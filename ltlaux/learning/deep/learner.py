@@ -154,11 +154,12 @@ class DeepLearner(Learner):
         packed = np.stack([self.pack(o) for o in observations])
         return torch.argmax(self.q_values(packed, states), dim=1).cpu().numpy()
 
-    def targets(self, batch: dict[str, np.ndarray]) -> torch.Tensor:
+    def targets(self, batch: dict[str, np.ndarray], x: torch.Tensor | None = None) -> torch.Tensor:
         """The regression targets of a minibatch: ``r + gamma * (1 - done) * Q_target(s', u', a*)``,
         where ``a*`` is the online network's choice (Double DQN; the target network's max with
         ``double=False``) and a done row (the automaton ended, or the env terminated) does not
-        bootstrap."""
+        bootstrap (``x``: the batch's observations already packed, which advantage learning
+        reads; packed here if not given)."""
         n = self.states.num_states
         dev = self.device
         x2 = self._x(batch["next_obs"])
@@ -170,7 +171,7 @@ class DeepLearner(Learner):
             if self.config.advantage > 0:
                 u = torch.from_numpy(np.asarray(batch["state"], dtype=np.int64)).to(dev)
                 a = torch.from_numpy(np.asarray(batch["action"], dtype=np.int64)).to(dev)
-                y = y - self._gap(self.target(self._x(batch["obs"]), u), a)
+                y = y - self._gap(self.target(self._x(batch["obs"]) if x is None else x, u), a)
             return y
 
     def _gap(self, q: torch.Tensor, action: torch.Tensor) -> torch.Tensor:
@@ -288,9 +289,10 @@ class DeepLearner(Learner):
             self._update_every_state()
             return
         b = self.buffer.sample(self.rng, cfg.batch_size, self.states, cfg.relabel)
-        y = self.targets(b)
+        x = self._x(b["obs"])
+        y = self.targets(b, x)
         dev = self.device
-        q = self.online(self._x(b["obs"]), torch.from_numpy(b["state"]).to(dev)).gather(
+        q = self.online(x, torch.from_numpy(b["state"]).to(dev)).gather(
             1, torch.from_numpy(b["action"]).to(dev)[:, None]).squeeze(1)
         self._step(F.huber_loss(q, y, delta=cfg.huber_delta))
 

@@ -60,6 +60,7 @@ def test_the_every_state_targets_are_the_row_targets_of_every_slot_and_state(fie
     got = learner.targets_every_state(b).numpy()
     want = learner.targets(rows).numpy().reshape(size, width)
     assert np.allclose(got, want, atol=1e-6)
+    assert np.allclose(learner.targets_every_state(b, learner._x(b["obs"])).numpy(), want, atol=1e-6)
     assert b["done"].any() and (~b["done"]).any() and set(np.unique(b["reward"]).tolist()) == {0.0, 1.0}
 
 

@@ -210,6 +210,9 @@ def test_advantage_learning_subtracts_alpha_times_the_taken_actions_gap_under_th
     gap = q.max(axis=1) - q[np.arange(4), batch["action"]]
     assert (gap > 0).sum() >= 2                            # some rows took a non-greedy action
     assert np.allclose(gapped.targets(batch).numpy(), plain - 0.75 * gap, atol=1e-6)
+    packed = gapped._x(batch["obs"])                       # the observations packed once, as _update passes them
+    assert np.allclose(gapped.targets(batch, packed).numpy(), plain - 0.75 * gap, atol=1e-6)
+    assert not np.allclose(gapped.targets(batch, gapped._x(batch["next_obs"])).numpy(), plain - 0.75 * gap, atol=1e-6)
     with pytest.raises(ConfigError, match=r"expected advantage in \[0, 1\), got 1.0"):
         DeepConfig(advantage=1.0)
 
